@@ -153,6 +153,28 @@ def _print_result(result) -> None:
         if final.get("min_distance_m") is not None:
             measures.append(f"min distance {final['min_distance_m']:.3g} m")
         table.add_row("flock at the end", ", ".join(measures))
+    if "wind" in summary:
+        wind = summary["wind"]
+        table.add_row(
+            "wind",
+            f"turbulence {wind['turbulence']}, mean {wind['mean_speed_m_s']:.2f} m/s, "
+            f"max {wind['max_speed_m_s']:.2f} m/s",
+        )
+    for group, entry in summary.get("estimation", {}).items():
+        table.add_row(
+            f"estimates ({group})",
+            f"attitude RMS {entry['attitude_rms_deg']:.2f} deg, position RMS "
+            f"{entry['position_rms_m']:.2f} m, altitude RMS {entry['altitude_rms_m']:.2f} m"
+            + ("; autopilot flies on them" if entry["flies_on_estimates"] else ""),
+        )
+    for group, entry in summary.get("battery", {}).items():
+        endurance = entry["endurance_s"]
+        table.add_row(
+            f"battery ({group})",
+            f"endurance {'∞' if endurance is None else f'{endurance / 60:.1f} min'}, charge min "
+            f"{100 * entry['state_of_charge_min']:.1f} %, {entry['landing']} landing, "
+            f"{entry['empty']} empty",
+        )
     for event in summary.get("events", [])[:5]:
         table.add_row(
             "event",

@@ -21,6 +21,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from aeroswarm.config.base import StrictModel, merge, quantity
+from aeroswarm.config.environment import BatteryConfig, EstimationConfig
 from aeroswarm.config.flocking import ObstacleSpec, obstacle_preset
 from aeroswarm.config.guidance import Goal, GuidanceConfig, PathSpec, RandomWaypoints, Waypoint
 from aeroswarm.config.validation_errors import describe_validation_error
@@ -31,12 +32,14 @@ from aeroswarm.control.quadcopter_gains import (
     QuadcopterLimits,
 )
 from aeroswarm.errors import ConfigError
+from aeroswarm.sensing.sensors import SensorsConfig
 from aeroswarm.swarm.config import Algorithm, SwarmConfig
 from aeroswarm.vehicles.fixed_wing_fast import FixedWingFastParameters
 from aeroswarm.vehicles.fixed_wing_parameters import FIXED_WING_PRESETS, FixedWingParameters
 from aeroswarm.vehicles.point_mass import PointMassParameters
 from aeroswarm.vehicles.quadcopter_parameters import QUADCOPTER_PRESETS, QuadcopterParameters
 from aeroswarm.world.city import CityConfig
+from aeroswarm.world.wind import WindConfig
 
 ScenarioType = Literal["controller", "path-follower", "path-manager", "path-planner", "flocking"]
 Vehicle = Literal["quadcopter", "point-mass", "fixed-wing"]
@@ -103,6 +106,7 @@ class Rates(StrictModel):
     command_hz: float = quantity(50.0, "Hz", "command generator / guidance rate", gt=0)
     swarm_hz: float = quantity(20.0, "Hz", "flocking rule rate", gt=0)
     metrics_hz: float = quantity(5.0, "Hz", "swarm metrics (metrics.csv) rate", gt=0)
+    wind_hz: float = quantity(100.0, "Hz", "wind and turbulence update rate", gt=0)
     record_hz: float = quantity(100.0, "Hz", "recording rate", gt=0)
 
 
@@ -192,6 +196,21 @@ class ScenarioConfig(StrictModel):
     )
     rates: Rates = Field(default_factory=Rates)
     environment: Environment = Field(default_factory=Environment)
+    wind: WindConfig = Field(
+        default_factory=WindConfig, description="steady wind, turbulence, gusts"
+    )
+    sensors: SensorsConfig = Field(
+        default_factory=SensorsConfig, description="each drone's sensors"
+    )
+    estimation: EstimationConfig = Field(
+        default_factory=EstimationConfig, description="state estimators (estimation.enabled)"
+    )
+    use_estimates: bool = Field(
+        False, description="quadcopter autopilots fly on the estimates instead of the truth"
+    )
+    battery: BatteryConfig | None = Field(
+        None, description="a battery per drone; `battery=true` is SwarmLab's pack"
+    )
     start: Start = Field(default_factory=Start)
     quadcopter: QuadcopterParameters | None = None
     limits: QuadcopterLimits | None = None
@@ -279,6 +298,14 @@ class ScenarioConfig(StrictModel):
         if city is True:
             return {"preset": "book"}
         return None if city is False else city
+
+    @field_validator("battery", mode="before")
+    @classmethod
+    def _battery_switch(cls, battery: Any) -> Any:
+        """``battery: true`` is SwarmLab's pack with the defaults, ``false`` none."""
+        if battery is True:
+            return {}
+        return None if battery is False else battery
 
     @field_validator("obstacles", mode="before")
     @classmethod

@@ -15,9 +15,11 @@ mode            command                                  loops closed
 The *outer loop* (``rates.outer_loop_hz``, like the Crazyflie's 100 Hz position
 controller) runs position (P, square-root braking, speed limits) → velocity (PID with
 anti-windup) → desired acceleration → thrust vector, which cancels gravity and the
-model's body drag and is clipped to the tilt and thrust limits, vertical first →
-attitude set-point from the thrust direction and ψ (Lee et al., CDC 2010), plus the
-body-rate feed-forward of the drag's change. The *inner loop* (``rates.autopilot_hz``)
+model's body drag on the air-relative velocity v − ŵ (ŵ the wind the autopilot knows:
+the true wind when it flies on the truth, its estimate on estimates) and is clipped to
+the tilt and thrust limits, vertical first → attitude set-point from the thrust
+direction and ψ (Lee et al., CDC 2010), plus the body-rate feed-forward of the drag's
+change. The *inner loop* (``rates.autopilot_hz``)
 runs the attitude error 2·vec(q⁻¹ ⊗ q_d) (PX4's form) → body-rate command (P, rate
 limits) → angular acceleration (PID) → torques with ω × Jω and gyroscopic
 compensation → thrust along the current body axis → mixer. Every internal set-point
@@ -183,12 +185,13 @@ def outer_loop(
     setpoint: QuadcopterSetpoint,
     gravity: float,
     air_density: float,
+    wind: tuple[float, float, float],
     dt: float,
 ) -> None:
     """Commands → desired attitude (``setpoint.attitude_quaternion``) and thrust vector.
 
     ``params``, ``gain`` and ``limit`` are the drone's physics, gains and limits records;
-    ``dt`` is the outer-loop period [s].
+    ``wind`` the NED wind [m/s] the autopilot knows; ``dt`` the outer-loop period [s].
     """
     if mode == _ROTORS:
         return
@@ -221,8 +224,9 @@ def outer_loop(
         setpoint.velocity_ned[i, k] = nan
         state.rate_feedforward[i, k] = 0.0
 
-    # Body drag the model predicts on the ground velocity (no wind estimate): thrust cancels it.
-    speed = math.sqrt(vn * vn + ve * ve + vd * vd)
+    # Body drag the model predicts on the air-relative velocity: thrust cancels it.
+    air_n, air_e, air_d = vn - wind[0], ve - wind[1], vd - wind[2]
+    speed = math.sqrt(air_n * air_n + air_e * air_e + air_d * air_d)
     drag_per_mass = 0.5 * air_density * params.drag_area * speed * params.inverse_mass
 
     if mode == _ATTITUDE:
@@ -244,7 +248,7 @@ def outer_loop(
             2,
             state,
         )
-        td = mass * (ad_c - gravity + drag_per_mass * vd)
+        td = mass * (ad_c - gravity + drag_per_mass * air_d)
         saturation_d = 0.0
         if td > 0.0:
             td, saturation_d = 0.0, 1.0
@@ -322,9 +326,9 @@ def outer_loop(
         setpoint.acceleration_ned[i, 2] = ad_c
 
         # Thrust vector (NED, N) for the desired acceleration, then its limits.
-        tn = mass * (an_c + drag_per_mass * vn)
-        te = mass * (ae_c + drag_per_mass * ve)
-        td = mass * (ad_c - gravity + drag_per_mass * vd)
+        tn = mass * (an_c + drag_per_mass * air_n)
+        te = mass * (ae_c + drag_per_mass * air_e)
+        td = mass * (ad_c - gravity + drag_per_mass * air_d)
         saturation_d = 0.0
         lift_min = 0.1 * mass * gravity
         if td > -lift_min:
@@ -381,7 +385,8 @@ def outer_loop(
 
         # Acceleration mode: feed-forward of the tilt rate that the changing body drag
         # asks for. With the command held, the thrust vector changes only through its
-        # drag term m c ‖v‖ v, at m c (‖v‖ a + (v·a) v/‖v‖) with a the measured
+        # drag term m c ‖v‖ v (v air-relative, the wind held), at m c (‖v‖ a + (v·a) v/‖v‖)
+        # with a the measured
         # acceleration, so b3 turns at −(I − b3 b3ᵀ) Ṫ / ‖T‖. (In the velocity modes the
         # loop's own demand changes too, and the loop itself handles drag.) Not while the
         # tilt limit pins the thrust direction.
@@ -389,11 +394,11 @@ def outer_loop(
             an = state.velocity_derivative[i, 0]
             ae = state.velocity_derivative[i, 1]
             ad = state.velocity_derivative[i, 2]
-            along = (vn * an + ve * ae + vd * ad) / speed
+            along = (air_n * an + air_e * ae + air_d * ad) / speed
             c = mass * drag_per_mass / speed
-            dtn = c * (speed * an + along * vn)
-            dte = c * (speed * ae + along * ve)
-            dtd = c * (speed * ad + along * vd)
+            dtn = c * (speed * an + along * air_n)
+            dte = c * (speed * ae + along * air_e)
+            dtd = c * (speed * ad + along * air_d)
             radial = b3n * dtn + b3e * dte + b3d * dtd
             db3n = -(dtn - b3n * radial) / norm
             db3e = -(dte - b3e * radial) / norm

@@ -89,10 +89,12 @@ class Simulation:
 
     @classmethod
     def from_config(cls, config: ScenarioConfig, *, record: bool | str | Path = True) -> Simulation:
-        """Build the scenario ``config`` describes (groups, command stages, recorder)."""
+        """Build the scenario ``config`` describes (groups, stages, environment, recorder)."""
         from aeroswarm.scenarios import scenario_builder
+        from aeroswarm.scenarios.environment import add_environment
 
         sim = scenario_builder(config.scenario).build(config)
+        add_environment(sim, config)
         if record is not False:
             from aeroswarm.io.recorder import Recorder
 

@@ -2,7 +2,8 @@
 
 :func:`state_plot` is the seed's state plot (its figure 6): one drone's position,
 velocity, acceleration, attitude, body rates and actuators against time, the true
-value as a solid line and the commanded or set-point value dashed.
+value as a solid line, the commanded or set-point value dashed and, when the run
+estimated its state (``estimate/*`` datasets), the estimate as a thin green line.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ import numpy as np
 
 from aeroswarm.io.recorder import Recording
 
-COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+COLORS = ("tab:blue", "tab:orange", "tab:purple", "tab:red")
+ESTIMATE_COLOR = "tab:green"
 
 
 def _matplotlib():
@@ -25,9 +27,12 @@ def _matplotlib():
     return plt
 
 
-def _panel(axis, time, true, commanded, labels, title, unit) -> None:
+def _panel(axis, time, true, commanded, labels, title, unit, estimated=None) -> None:
     for k, label in enumerate(labels):
         axis.plot(time, true[:, k], color=COLORS[k], lw=1.4, label=label)
+        if estimated is not None:
+            axis.plot(time, estimated[:, k], color=ESTIMATE_COLOR, lw=0.9,
+                      label="estimated" if k == 0 else None)  # fmt: skip
         if commanded is not None and np.isfinite(commanded[:, k]).any():
             axis.plot(
                 time,
@@ -70,8 +75,13 @@ def state_plot(
         position_cmd = position_cmd.copy()
         position_cmd[:, 2] *= -1.0
 
+    position_est = _pick(fields, "estimate/position_ned", drone)
+    if position_est is not None:
+        position_est[:, 2] *= -1.0
+
     figure, axes = plt.subplots(3, 2, figsize=(13, 9.5), sharex=True)
-    _panel(axes[0, 0], time, position, position_cmd, ("north", "east", "altitude"), "Position", "m")
+    _panel(axes[0, 0], time, position, position_cmd, ("north", "east", "altitude"), "Position",
+           "m", position_est)  # fmt: skip
     _panel(
         axes[0, 1],
         time,
@@ -80,6 +90,7 @@ def state_plot(
         ("v_n", "v_e", "v_d"),
         "Velocity (NED)",
         "m/s",
+        _pick(fields, "estimate/velocity_ned", drone),
     )
     _panel(
         axes[1, 0],
@@ -91,6 +102,7 @@ def state_plot(
         "m/s²",
     )
     attitude_cmd = _pick(fields, "setpoint/attitude_euler", drone)
+    attitude_est = _pick(fields, "estimate/attitude_euler", drone)
     _panel(
         axes[1, 1],
         time,
@@ -99,6 +111,7 @@ def state_plot(
         ("roll φ", "pitch θ", "yaw ψ"),
         "Attitude",
         "deg",
+        None if attitude_est is None else np.unwrap(attitude_est, axis=0) * degrees,
     )
     rates = _pick(fields, "angular_velocity_body", drone)
     if rates is not None:
@@ -146,15 +159,14 @@ def state_plot(
         axes[2, 1].set_yticks([])
     for axis in axes[2]:
         axis.set_xlabel("time [s]")
-    figure.suptitle(title or "State of drone 0", fontsize=12)
-    figure.text(
-        0.99,
-        0.005,
-        "solid: true   dashed: commanded / set-point",
-        ha="right",
-        fontsize=8,
-        color="0.4",
-    )
+    return _save(plt, figure, path, title or "State of drone 0", "estimate/position_ned" in fields)
+
+
+def _save(plt, figure, path: Path, title: str, estimated: bool) -> Path:
+    figure.suptitle(title, fontsize=12)
+    legend = "solid: true   dashed: commanded / set-point"
+    figure.text(0.99, 0.005, legend + ("   green: estimated" if estimated else ""),
+                ha="right", fontsize=8, color="0.4")  # fmt: skip
     figure.tight_layout(rect=(0, 0.01, 1, 0.97))
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=110)
@@ -180,9 +192,10 @@ def aircraft_state_plot(
 
     position = _pick(fields, "position_ned", drone)
     altitude_cmd = _pick(fields, "command/altitude", drone)
+    position_est = _pick(fields, "estimate/position_ned", drone)
     _panel(axes[0, 0], time, -position[:, 2:3],
            None if altitude_cmd is None else altitude_cmd[:, None], ("altitude",), "Position",
-           "altitude [m]")  # fmt: skip
+           "altitude [m]", None if position_est is None else -position_est[:, 2:3])  # fmt: skip
     track = axes[0, 0].twinx()
     track.plot(time, position[:, 0], color=COLORS[1], lw=0.9, alpha=0.6, label="north")
     track.plot(time, position[:, 1], color=COLORS[2], lw=0.9, alpha=0.6, label="east")
@@ -191,6 +204,7 @@ def aircraft_state_plot(
 
     airspeed = _pick(fields, "airspeed", drone)
     airspeed_cmd = _pick(fields, "command/airspeed", drone)
+    airspeed_est = _pick(fields, "estimate/airspeed", drone)
     _panel(
         axes[0, 1],
         time,
@@ -199,6 +213,7 @@ def aircraft_state_plot(
         ("V_a",),
         "Air data",
         "m/s",
+        None if airspeed_est is None else airspeed_est[:, None],
     )
     air_data = _pick(fields, "air_data", drone)
     if air_data is not None:
@@ -209,6 +224,9 @@ def aircraft_state_plot(
         angles.legend(fontsize=7, loc="lower right", framealpha=0.7)
 
     attitude = np.unwrap(_pick(fields, "attitude_euler", drone), axis=0) * degrees
+    attitude_est = _pick(fields, "estimate/attitude_euler", drone)
+    if attitude_est is not None:
+        attitude_est = np.unwrap(attitude_est, axis=0) * degrees
     attitude_cmd = np.full_like(attitude, np.nan)
     for k, key in enumerate(("setpoint/roll", "setpoint/pitch")):
         if key in fields:
@@ -221,6 +239,7 @@ def aircraft_state_plot(
         ("roll φ", "pitch θ"),
         "Attitude",
         "deg",
+        None if attitude_est is None else attitude_est[:, :2],
     )
 
     course = np.unwrap(_pick(fields, "course", drone)) * degrees
@@ -264,11 +283,5 @@ def aircraft_state_plot(
         throttle.legend(fontsize=7, loc="lower right", framealpha=0.7)
     for axis in axes[2]:
         axis.set_xlabel("time [s]")
-    figure.suptitle(title or f"State of aircraft {drone}", fontsize=12)
-    figure.text(0.99, 0.005, "solid: true   dashed: commanded / set-point", ha="right",
-                fontsize=8, color="0.4")  # fmt: skip
-    figure.tight_layout(rect=(0, 0.01, 1, 0.97))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    estimated = "estimate/position_ned" in fields
+    return _save(plt, figure, path, title or f"State of aircraft {drone}", estimated)

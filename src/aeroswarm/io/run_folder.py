@@ -31,6 +31,7 @@ from aeroswarm.core.simulation import Simulation
 from aeroswarm.errors import ConfigError
 from aeroswarm.io.recorder import Recorder, Recording
 from aeroswarm.scenarios import scenario_builder
+from aeroswarm.scenarios.environment import environment_summary
 
 MAX_EVENTS_IN_SUMMARY = 100
 
@@ -104,6 +105,7 @@ def summary(
         "events": [event.to_dict() for event in sim.events[:MAX_EVENTS_IN_SUMMARY]],
         "recording": {"samples": int(recording.time.size), "rate_hz": config.rates.record_hz},
     }
+    result.update(environment_summary(sim))
     if recording.time.size:
         result.update(scenario_builder(config.scenario).summarize(sim, recording))
     return _clean(result)

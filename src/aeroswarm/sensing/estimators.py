@@ -8,6 +8,9 @@
 
       h = (q V_a sθ + g sθ,  r V_a cθ − p V_a sθ − g cθ sφ,  −q V_a cθ − g cθ cφ).
 
+  Given the flight-path angle γ, u = V_a cos(θ − γ) and w = V_a sin(θ − γ) replace
+  them (α = θ − γ with the wings level), which keeps the model right in climbs.
+
   The gyro noise enters the process noise as G Σ Gᵀ with G = ∂f/∂(p, q, r).
 * :class:`GpsWindEKF` (§8.7, "GPS smoothing"): EKF of (p_n, p_e, V_g, χ, w_n, w_e, ψ) with
   inputs V_a, q, r, φ, θ:
@@ -20,8 +23,10 @@
 
 Continuous–discrete form (§8.5): between measurements the state and covariance are
 integrated in ``substeps`` Euler steps, ẋ = f, Ṗ = A P + P Aᵀ + Q; each measurement is a
-sequential scalar update (:mod:`aeroswarm.sensing.kalman`). Each loop over drones is a
-Numba kernel with the 2×2 and 7×7 algebra written out per drone.
+sequential scalar update (:mod:`aeroswarm.sensing.kalman`); the attitude EKF skips
+accelerometer axes whose innovation fails a 2σ χ² gate, so that the gyros alone carry
+the attitude through manoeuvres the steady-flight model does not describe. Each loop
+over drones is a Numba kernel with the 2×2 and 7×7 algebra written out per drone.
 
 For quadcopters see :mod:`aeroswarm.sensing.navigation_ekf`: their accelerometers do not
 sense gravity the way this attitude model assumes (Leishman et al. 2014).
@@ -75,9 +80,12 @@ class AttitudeEkfConfig(StrictModel):
         0.01, "rad/√s", "attitude random walk beyond the gyro noise", ge=0
     )
     model_error_std: float = quantity(
-        0.5, "m/s^2", "error of the steady-flight accelerometer model, added to its noise", ge=0
+        1.0, "m/s^2", "error of the steady-flight accelerometer model, added to its noise", ge=0
     )
     initial_std: float = quantity(0.2, "rad", "initial σ of roll and pitch", gt=0)
+    gate_sigma: float = quantity(
+        2.0, "-", "skip accelerometer axes whose innovation exceeds this many σ (0 = never)", ge=0
+    )
 
 
 def _attitude_predict_loop(angles, covariance, gyro, dt, substeps, q_gyro, q_model):
@@ -103,28 +111,34 @@ def _attitude_predict_loop(angles, covariance, gyro, dt, substeps, q_gyro, q_mod
             P[1, 1] += h * d22
 
 
-def _attitude_update_loop(angles, covariance, accel, gyro, airspeed, gravity, variance, work):
+def _attitude_update_loop(
+    angles, covariance, accel, gyro, airspeed, path_angle, gravity, variance, gate, work
+):
     for i in prange(angles.shape[0]):
         p, q, r = gyro[i, 0], gyro[i, 1], gyro[i, 2]
         va = airspeed[i]
+        gamma = path_angle[i] if path_angle.shape[0] > 1 else path_angle[0]
         row = work[i, 0]
         correction = work[i, 1]
         for axis in range(3):
             sp, cp = math.sin(angles[i, 0]), math.cos(angles[i, 0])
             st, ct = math.sin(angles[i, 1]), math.cos(angles[i, 1])
+            u = va * math.cos(angles[i, 1] - gamma)  # body velocity, α = θ − γ
+            w = va * math.sin(angles[i, 1] - gamma)
             if axis == 0:
-                predicted = (q * va + gravity) * st
+                predicted = q * w + gravity * st
                 row[0] = 0.0
-                row[1] = (q * va + gravity) * ct
+                row[1] = q * u + gravity * ct
             elif axis == 1:
-                predicted = r * va * ct - p * va * st - gravity * ct * sp
+                predicted = r * u - p * w - gravity * ct * sp
                 row[0] = -gravity * cp * ct
-                row[1] = -r * va * st - p * va * ct + gravity * sp * st
+                row[1] = -r * w - p * u + gravity * sp * st
             else:
-                predicted = -q * va * ct - gravity * ct * cp
+                predicted = -q * u - gravity * ct * cp
                 row[0] = gravity * sp * ct
-                row[1] = (q * va + gravity * cp) * st
-            scalar_update(covariance[i], row, accel[i, axis] - predicted, variance, correction)
+                row[1] = q * w + gravity * cp * st
+            innovation = accel[i, axis] - predicted
+            scalar_update(covariance[i], row, innovation, variance, correction, gate)
             angles[i, 0] += correction[0]
             angles[i, 1] += correction[1]
         symmetrize(covariance[i])
@@ -171,26 +185,45 @@ class AttitudeEKF:
             self.config.process_noise_std**2,
         )
 
-    def update(self, accelerometer: np.ndarray, gyro: np.ndarray, airspeed: np.ndarray) -> None:
-        """Correct with accelerometer readings (N, 3) [m/s²], gyros (N, 3), airspeeds (N,)."""
+    def update(
+        self,
+        accelerometer: np.ndarray,
+        gyro: np.ndarray,
+        airspeed: np.ndarray,
+        flight_path_angle: np.ndarray | None = None,
+    ) -> None:
+        """Correct with accelerometer readings (N, 3) [m/s²], gyros (N, 3), airspeeds (N,).
+
+        ``flight_path_angle`` γ (N,) [rad] (e.g. asin(ḣ/V_a) from the GPS climb rate)
+        puts the angle of attack α = θ − γ into the model; without it γ = 0, the book's
+        level-flight model, which errs by q V_a sin γ in climbs.
+        """
         loop = _choose(_attitude_update, self.roll_pitch.shape[0])
+        gamma = np.zeros(1) if flight_path_angle is None else flight_path_angle
         loop(
             self.roll_pitch,
             self.covariance,
             np.ascontiguousarray(accelerometer, dtype=np.float64),
             np.ascontiguousarray(gyro, dtype=np.float64),
             np.ascontiguousarray(airspeed, dtype=np.float64),
+            np.ascontiguousarray(gamma, dtype=np.float64),
             self.gravity,
             self._accel_variance,
+            self.config.gate_sigma,
             self._work,
         )
 
     def step(
-        self, gyro: np.ndarray, accelerometer: np.ndarray, airspeed: np.ndarray, dt: float
+        self,
+        gyro: np.ndarray,
+        accelerometer: np.ndarray,
+        airspeed: np.ndarray,
+        dt: float,
+        flight_path_angle: np.ndarray | None = None,
     ) -> np.ndarray:
         """One IMU sample: predict over ``dt`` then correct; returns ``roll_pitch`` (N, 2)."""
         self.predict(gyro, dt)
-        self.update(accelerometer, gyro, airspeed)
+        self.update(accelerometer, gyro, airspeed, flight_path_angle)
         return self.roll_pitch
 
 

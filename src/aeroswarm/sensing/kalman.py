@@ -22,11 +22,14 @@ def scalar_update(
     innovation: float,
     variance: float,
     correction: np.ndarray,
-) -> None:
+    gate: float = 0.0,
+) -> bool:
     """Update ``covariance`` (n, n) in place; write the correction K (y − ŷ) to ``correction``.
 
     ``h`` (n,) is the measurement row; ``covariance`` must be symmetric. A measurement
-    with a non-positive innovation variance leaves everything unchanged.
+    with a non-positive innovation variance, or (``gate`` > 0) with an innovation beyond
+    ``gate`` standard deviations of its predicted spread √(h P hᵀ + R) (a χ² test on
+    one degree of freedom), leaves everything unchanged and returns False.
     """
     n = covariance.shape[0]
     total = variance
@@ -36,10 +39,10 @@ def scalar_update(
             ph += covariance[a, b] * h[b]
         correction[a] = ph
         total += h[a] * ph
-    if not total > 0.0:
+    if not total > 0.0 or (gate > 0.0 and innovation * innovation > gate * gate * total):
         for a in range(n):
             correction[a] = 0.0
-        return
+        return False
     for a in range(n):
         scaled = correction[a] / total
         for b in range(n):
@@ -47,6 +50,7 @@ def scalar_update(
     gain = innovation / total
     for a in range(n):
         correction[a] *= gain
+    return True
 
 
 @kernel(inline="always")

@@ -7,7 +7,11 @@ The aircraft flown by its autopilot, reduced to its closed-loop response (book �
   of bounded bank, |χ̇| ≤ g tan φ_max / V_a
 * altitude, second order:  ḧ = b_ḣ (0 − ḣ) + b_h (h_c − h), with a bounded climb,
   |ḣ| ≤ V_a sin γ_max
-* kinematics:              ṗ_n = V_a cos γ cos χ, ṗ_e = V_a cos γ sin χ, ṗ_d = −ḣ
+* kinematics:              ṗ_n = V_g cos χ, ṗ_e = V_g sin χ, ṗ_d = −ḣ, with the ground
+  speed V_g of the wind triangle for the horizontal airspeed V_h = √(V_a² − ḣ²) and the
+  horizontal wind w (book eq. 2.13): V_g = w_χ + √(w_χ² − |w|² + V_h²), w_χ = w·(cχ, sχ);
+  the aircraft crabs into the wind and χ stays the course over ground (V_g = 0 when
+  the wind is stronger than the airspeed)
 
 integrated with semi-implicit Euler. The bank reported is the coordinated-turn bank
 φ = atan(V_a χ̇ / g) and the pitch the flight-path angle γ. The default coefficients are
@@ -70,7 +74,8 @@ class FixedWingFastState(NamedTuple):
 def _advance_one(
     i, position, velocity_ned, acceleration, airspeeds, courses, course_rates, climb_rates,
     params, command_airspeed, command_altitude, command_course, command_roll_feedforward,
-    status_code, status_time, status_cause, status_value, gravity, first_step, n_steps, dt,
+    status_code, status_time, status_cause, status_value, wind_ned, gravity, first_step,
+    n_steps, dt,
 ):  # fmt: skip
     if status_code[i] >= _CRASHED:
         return 0
@@ -84,6 +89,8 @@ def _advance_one(
     previous = (velocity_ned[i, 0], velocity_ned[i, 1], velocity_ned[i, 2])
     velocity = previous
     turn_rate = 0.0
+    wind_n, wind_e = wind_ned[i, 0], wind_ned[i, 1]
+    wind_squared = wind_n * wind_n + wind_e * wind_e
     for k in range(n_steps):
         previous = velocity
         airspeed += dt * params.airspeed_gain * (command_airspeed[i] - airspeed)
@@ -101,7 +108,11 @@ def _advance_one(
         climb = min(airspeed * climb_max, max(-airspeed * climb_max, climb))
         altitude += dt * climb
         horizontal = math.sqrt(max(airspeed * airspeed - climb * climb, 0.0))
-        velocity = (horizontal * math.cos(course), horizontal * math.sin(course), -climb)
+        cos_course, sin_course = math.cos(course), math.sin(course)
+        along = wind_n * cos_course + wind_e * sin_course
+        ground_speed = along + math.sqrt(max(along * along - wind_squared + horizontal**2, 0.0))
+        ground_speed = max(ground_speed, 0.0)
+        velocity = (ground_speed * cos_course, ground_speed * sin_course, -climb)
         position[i, 0] += dt * velocity[0]
         position[i, 1] += dt * velocity[1]
         time = (first_step + k + 1) * dt
@@ -135,7 +146,7 @@ def _advance_one(
 def _advance_all(
     position, velocity_ned, acceleration, airspeeds, courses, course_rates, climb_rates, params,
     command_airspeed, command_altitude, command_course, command_roll_feedforward, status_code,
-    status_time, status_cause, status_value, gravity, first_step, n_steps, dt,
+    status_time, status_cause, status_value, wind_ned, gravity, first_step, n_steps, dt,
 ):  # fmt: skip
     # Plain arrays only: Numba's parallel loops lose writes to 1-D arrays held in tuples.
     changed = 0
@@ -144,7 +155,7 @@ def _advance_all(
             i, position, velocity_ned, acceleration, airspeeds, courses, course_rates,
             climb_rates, params[i], command_airspeed, command_altitude, command_course,
             command_roll_feedforward, status_code, status_time, status_cause, status_value,
-            gravity, first_step, n_steps, dt,
+            wind_ned, gravity, first_step, n_steps, dt,
         )  # fmt: skip
     return changed
 
@@ -225,8 +236,9 @@ class FixedWingFastGroup(VehicleGroup):
         command = self.command
         return kernel(
             *self.state, self.params, command.airspeed, command.altitude, command.course,
-            command.roll_feedforward, *self.status, self.gravity, first_step, n_steps, dt,
-        )  # fmt: skip  # fmt: skip
+            command.roll_feedforward, *self.status, self.wind_ned, self.gravity, first_step,
+            n_steps, dt,
+        )  # fmt: skip
 
     @property
     def course(self) -> np.ndarray:

@@ -5,6 +5,10 @@ acceleration command) through a first-order lag, v̇ = (v_c − v)/τ (τ = 0: i
 step), with ‖v̇‖ ≤ a_max, horizontal speed ≤ v_max,h and vertical ≤ v_max,v. It is
 integrated with the semi-implicit forward Euler rule v ← v + v̇ Δt, p ← p + v Δt, so
 with τ = 0 the position moves by v_c Δt per step, as in the seed's fast mode.
+
+Wind: the limits and the lag act on the air-relative velocity v − f w, so an agent
+drifts by the fraction f = ``wind_fraction`` of the wind w (0, the default, ignores it
+as the seed's fast mode did; 1 drifts with the air mass like a real multirotor).
 """
 
 from __future__ import annotations
@@ -52,6 +56,9 @@ class PointMassParameters(StrictModel):
     speed_max_vertical: float = quantity(5.0, "m/s", "maximum vertical speed", gt=0)
     position_gain: float = quantity(1.0, "1/s", "position mode: v_c = K (p_c − p)", gt=0)
     crash_speed: float = quantity(3.0, "m/s", "ground impact speed that counts as a crash", gt=0)
+    wind_fraction: float = quantity(
+        0.0, "-", "fraction f of the wind the agent drifts with (0 ignores it)", ge=0, le=1
+    )
 
 
 POINT_MASS_DTYPE = np.dtype([(name, np.float64) for name in PointMassParameters.model_fields])
@@ -76,7 +83,7 @@ class PointMassState(NamedTuple):
 def _advance_agent(
     i, position, velocity, acceleration, velocity_setpoint, params, command_position,
     command_velocity, command_acceleration, status_code, status_time, status_cause,
-    status_value, mode, first_step, n_steps, dt,
+    status_value, wind_ned, mode, first_step, n_steps, dt,
 ):  # fmt: skip
     """Advance agent ``i``; returns 1 if its status changed."""
     if status_code[i] >= _CRASHED:
@@ -90,8 +97,15 @@ def _advance_agent(
     a_max = params.acceleration_max
     speed_h = params.speed_max_horizontal
     speed_v = params.speed_max_vertical
+    drift = (
+        params.wind_fraction * wind_ned[i, 0],
+        params.wind_fraction * wind_ned[i, 1],
+        params.wind_fraction * wind_ned[i, 2],
+    )
     for k in range(n_steps):
         p0, p1, p2, v0, v1, v2 = p[0], p[1], p[2], v[0], v[1], v[2]
+        for j in range(3):
+            v[j] -= drift[j]  # the air-relative velocity
         if mode == _POSITION:
             for j in range(3):
                 v_c[j] = params.position_gain * (command_position[i, j] - p[j])
@@ -122,6 +136,7 @@ def _advance_agent(
             v[1] *= speed_h / horizontal
         v[2] = min(speed_v, max(-speed_v, v[2]))
         for j in range(3):
+            v[j] += drift[j]
             p[j] += v[j] * dt
         time = (first_step + k + 1) * dt
         if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):
@@ -154,7 +169,7 @@ def _advance_agent(
 def _advance_all(
     position, velocity, acceleration, velocity_setpoint, params, command_position,
     command_velocity, command_acceleration, status_code, status_time, status_cause,
-    status_value, mode, first_step, n_steps, dt,
+    status_value, wind_ned, mode, first_step, n_steps, dt,
 ):  # fmt: skip
     # Plain arrays only: Numba's parallel loops lose writes to (and copy) arrays held in
     # tuples, and 1-D arrays suffer most.
@@ -163,7 +178,7 @@ def _advance_all(
         changed += _advance_agent(
             i, position, velocity, acceleration, velocity_setpoint, params[i], command_position,
             command_velocity, command_acceleration, status_code, status_time, status_cause,
-            status_value, mode, first_step, n_steps, dt,
+            status_value, wind_ned, mode, first_step, n_steps, dt,
         )  # fmt: skip
     return changed
 
@@ -234,7 +249,8 @@ class PointMassGroup(VehicleGroup):
         command = self.command
         return kernel(
             *self.state, self.params, command.position_ned, command.velocity_ned,
-            command.acceleration_ned, *self.status, int(self.mode), first_step, n_steps, dt,
+            command.acceleration_ned, *self.status, self.wind_ned, int(self.mode), first_step,
+            n_steps, dt,
         )  # fmt: skip
 
     @property

@@ -66,6 +66,8 @@ MODE_COMMAND_FIELDS = {
     AutopilotMode.ACCELERATION: ("acceleration_ned", "yaw"),
     AutopilotMode.POSITION: ("position_ned", "yaw"),
 }
+FEEDBACK_SIZE = STATE_SIZE + 3  # the state's layout, then the wind estimate (NED)
+_NO_FEEDBACK = np.zeros((1, FEEDBACK_SIZE))
 PARALLEL_THRESHOLD = 64  # drones; below this the serial kernel avoids thread start-up cost
 
 
@@ -79,6 +81,7 @@ class StepSettings(NamedTuple):
     autopilot_period: int  # physics steps between inner-loop updates
     outer_period: int  # physics steps between outer-loop updates
     dt: float  # physics step [s]
+    fly_on_feedback: bool  # the autopilot reads the feedback rows, not the true state
 
 
 @kernel(inline="always")
@@ -96,10 +99,16 @@ def _named(arrays):
 @kernel
 def _advance_drone(
     i, state, status, command, setpoint, autopilot_state, physics, gains, limits, rotor_command,
-    wind_ned, gravity, air_density, mode, method, autopilot_period, outer_period, dt, first_step,
-    n_steps,
+    wind_ned, feedback, gravity, air_density, mode, method, autopilot_period, outer_period, dt,
+    fly_on_feedback, first_step, n_steps,
 ):  # fmt: skip
-    """Advance drone ``i`` by ``n_steps``; returns 1 if its status changed."""
+    """Advance drone ``i`` by ``n_steps``; returns 1 if its status changed.
+
+    With ``fly_on_feedback`` the autopilot reads row i of ``feedback`` (N, FEEDBACK_SIZE),
+    an estimate of the state and the wind held over the call, instead of the true state
+    and wind; the rotor speeds it reads stay the true ones (the speed controllers measure
+    them).
+    """
     if status.code[i] >= 2:  # crashed or diverged: frozen
         return 0
     initial_status = status.code[i]
@@ -107,6 +116,11 @@ def _advance_drone(
     work = np.empty((8, STATE_SIZE))
     x, x_previous, scratch = work[5], work[6], work[7]
     load_state(state, i, x)
+    seen = x  # what the autopilot sees
+    if fly_on_feedback:
+        seen = np.empty(STATE_SIZE)
+        for j in range(STATE_SIZE):
+            seen[j] = feedback[i, j]
     max_speed = params.rotor_max_speed
     instant_rotors = params.rotor_time_constant <= 0.0
     commands = rotor_command[i]
@@ -114,13 +128,20 @@ def _advance_drone(
     for j in range(4):
         speed_command[j] = commands[j] * max_speed
     wind_n, wind_e, wind_d = wind_ned[i, 0], wind_ned[i, 1], wind_ned[i, 2]
+    known_wind = (wind_n, wind_e, wind_d)
+    if fly_on_feedback:
+        known_wind = (feedback[i, STATE_SIZE], feedback[i, STATE_SIZE + 1],
+                      feedback[i, STATE_SIZE + 2])  # fmt: skip
     inverse_dt = 1.0 / dt
     for k in range(n_steps):
         step = first_step + k
+        if fly_on_feedback:
+            for j in range(4):
+                seen[ROTOR_SPEED + j] = x[ROTOR_SPEED + j]
         if step % outer_period == 0:
             outer_loop(
                 i,
-                x,
+                seen,
                 mode,
                 command,
                 params,
@@ -130,12 +151,13 @@ def _advance_drone(
                 setpoint,
                 gravity,
                 air_density,
+                known_wind,
                 outer_period * dt,
             )
         if step % autopilot_period == 0:
             inner_loop(
                 i,
-                x,
+                seen,
                 mode,
                 command,
                 params,
@@ -177,7 +199,7 @@ def _advance_drone(
 
 def _advance_all(
     state, status, command, setpoint, autopilot_state, physics, gains, limits, rotor_command,
-    wind_ned, settings, first_step, n_steps,
+    wind_ned, feedback, settings, first_step, n_steps,
 ):  # fmt: skip
     # Named tuples are rebuilt here, not in a helper: Numba's parallel loops must see
     # where each tuple they pass on comes from.
@@ -186,13 +208,13 @@ def _advance_all(
     command = QuadcopterCommand(*command)
     setpoint = QuadcopterSetpoint(*setpoint)
     autopilot_state = QuadcopterAutopilotState(*autopilot_state)
-    gravity, air_density, mode, method, autopilot_period, outer_period, dt = settings
+    gravity, air_density, mode, method, autopilot_period, outer_period, dt, on_feedback = settings
     changed = 0
     for i in prange(rotor_command.shape[0]):
         changed += _advance_drone(
             i, state, status, command, setpoint, autopilot_state, physics, gains, limits,
-            rotor_command, wind_ned, gravity, air_density, mode, method, autopilot_period,
-            outer_period, dt, first_step, n_steps,
+            rotor_command, wind_ned, feedback, gravity, air_density, mode, method,
+            autopilot_period, outer_period, dt, on_feedback, first_step, n_steps,
         )  # fmt: skip
     return changed
 
@@ -201,11 +223,11 @@ _advance_serial, _advance_parallel = serial_and_parallel(_advance_all)
 
 
 @kernel
-def _autopilot_all(arrays, records, rotor_command, settings, run_outer):
+def _autopilot_all(arrays, records, rotor_command, wind_ned, settings, run_outer):
     """The autopilot of every active drone once (the reference integrator's path)."""
     state, status, command, setpoint, autopilot_state = _named(arrays)
     physics, gains, limits = records
-    gravity, air_density, mode, _, autopilot_period, outer_period, dt = settings
+    gravity, air_density, mode, _, autopilot_period, outer_period, dt, _ = settings
     work = np.empty((2, STATE_SIZE))
     for i in range(rotor_command.shape[0]):
         if status.code[i] >= 2:
@@ -224,6 +246,7 @@ def _autopilot_all(arrays, records, rotor_command, settings, run_outer):
                 setpoint,
                 gravity,
                 air_density,
+                (wind_ned[i, 0], wind_ned[i, 1], wind_ned[i, 2]),
                 outer_period * dt,
             )
         inner_loop(
@@ -404,10 +427,27 @@ class QuadcopterGroup(VehicleGroup):
         self.autopilot_state = QuadcopterAutopilotState.create(n)
         self.rotor_command = np.zeros((n, 4))
         self.wind_ned = np.zeros((n, 3))
+        self.feedback: np.ndarray | None = None
         self._euler = np.zeros((n, 3))
         self._setpoint_euler = np.full((n, 3), np.nan)
 
     # -- set-up ---------------------------------------------------------------------
+
+    def fly_on(self, feedback: np.ndarray | None) -> None:
+        """Let the autopilot read ``feedback`` (N, 20) instead of the true state and wind:
+        position, velocity, quaternion, body rates in the state's layout (columns 0–12,
+        13–16 unused), then the wind estimate (17–19), NED; a stage keeps it up to date.
+        None returns to the truth."""
+        if feedback is not None:
+            if feedback.shape != (self.n, FEEDBACK_SIZE) or feedback.dtype != np.float64:
+                raise ValueError(f"feedback: needs a float64 ({self.n}, {FEEDBACK_SIZE}) array")
+            if self.integrator == "reference":
+                raise ConfigError("use_estimates: needs the rk4 or euler integrator")
+        self.feedback = feedback
+
+    @property
+    def _feedback(self) -> np.ndarray:
+        return self.feedback if self.feedback is not None else _NO_FEEDBACK
 
     def hover_rotor_command(self) -> np.ndarray:
         """Normalised rotor command (N,) that holds each drone's weight."""
@@ -461,7 +501,7 @@ class QuadcopterGroup(VehicleGroup):
         kernel = _advance_parallel if self.n >= PARALLEL_THRESHOLD else _advance_serial
         return kernel(
             *self._arrays(), *self._records(), self.rotor_command, self.wind_ned,
-            self._settings(dt), first_step, n_steps,
+            self._feedback, self._settings(dt), first_step, n_steps,
         )  # fmt: skip
 
     def _arrays(self) -> tuple[tuple[np.ndarray, ...], ...]:
@@ -491,6 +531,7 @@ class QuadcopterGroup(VehicleGroup):
                 self.autopilot_period,
                 self.outer_period,
                 dt,
+                self.feedback is not None,
             )
         )
 
@@ -505,6 +546,7 @@ class QuadcopterGroup(VehicleGroup):
                     self._arrays(),
                     self._records(),
                     self.rotor_command,
+                    self.wind_ned,
                     self._settings(dt),
                     step % self.outer_period == 0,
                 )

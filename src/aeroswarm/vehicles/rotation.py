@@ -50,7 +50,10 @@ def euler_from_quaternion(qw: float, qx: float, qy: float, qz: float):
     """ZYX Euler angles (roll φ, pitch θ, yaw ψ) in rad of a unit quaternion."""
     roll = math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy))
     sin_pitch = 2.0 * (qw * qy - qz * qx)
-    sin_pitch = min(1.0, max(-1.0, sin_pitch))
+    if sin_pitch > 1.0:  # written so that NaN passes through
+        sin_pitch = 1.0
+    elif sin_pitch < -1.0:
+        sin_pitch = -1.0
     pitch = math.asin(sin_pitch)
     yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
     return roll, pitch, yaw
@@ -122,3 +125,17 @@ def quaternions_from_euler(euler: np.ndarray) -> np.ndarray:
     out = np.empty((euler.shape[0], 4))
     _quaternion_rows(euler, out)
     return out
+
+
+def rotation_matrices(quaternion: np.ndarray) -> np.ndarray:
+    """Body → NED rotation matrices (N, 3, 3) of unit quaternions (N, 4) (w, x, y, z)."""
+    q = np.asarray(quaternion, dtype=np.float64).reshape(-1, 4)
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )

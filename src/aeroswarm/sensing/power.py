@@ -1,0 +1,162 @@
+"""Batteries during a run: the power each drone draws, its discharge, landing when low.
+
+:class:`BatteryStage` runs at ``rates.command_hz``, after the scenario's command stages.
+Each tick it draws from every pack the power of the last physics step
+(:func:`~aeroswarm.sensing.battery.rotor_power` of the quadcopters' rotor speeds,
+:func:`~aeroswarm.sensing.battery.throttle_power` of the aircraft's throttle) and, with
+``battery.land_when_empty``, takes over the commands of the drones whose charge has
+fallen to ``battery.land_at_charge``: they descend where they are at
+``battery.descent_speed`` until they touch down (quadcopters in the velocity,
+acceleration, position and attitude modes; aircraft in course mode glide down along
+their course). Each group records ``battery/state_of_charge``, ``battery/voltage`` [V]
+and ``battery/current`` [A]. Point masses and fast aircraft have no power model and
+no battery.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from aeroswarm.control.fixed_wing_autopilot import FixedWingMode
+from aeroswarm.control.quadcopter_autopilot import AutopilotMode
+from aeroswarm.core.status import Status
+from aeroswarm.sensing.battery import Battery, rotor_power, throttle_power
+from aeroswarm.vehicles.fixed_wing import FixedWingGroup
+from aeroswarm.vehicles.quadcopter import QuadcopterGroup
+
+if TYPE_CHECKING:
+    from aeroswarm.config.environment import BatteryConfig
+    from aeroswarm.config.schema import ScenarioConfig
+    from aeroswarm.core.simulation import Simulation
+
+_FROZEN = int(Status.CRASHED)
+_LANDED = int(Status.LANDED)
+_CAPTURE_GAIN = 1.0  # 1/s, acceleration mode: a = K (v_descent − v)
+
+
+class GroupBattery:
+    """The packs of one group, the power they feed and the landing they command."""
+
+    def __init__(self, group: Any, config: BatteryConfig) -> None:
+        self.group = group
+        self.config = config
+        self.pack = Battery(config, group.n)
+        self.state_of_charge = np.ones(group.n)
+        self.landing = np.zeros(group.n, dtype=bool)
+        self.landing_time = np.full(group.n, np.nan)
+        self.empty_time = np.full(group.n, np.nan)
+        self.target_down = np.zeros(group.n)  # p_d the descent has reached [m]
+        self.hold = np.zeros((group.n, 2))  # where a landing drone holds (n, e) [m]
+        self.energy_wh = np.zeros(group.n)
+        self.elapsed = 0.0
+        group.add_record_field("battery/state_of_charge", self.state_of_charge)
+        group.add_record_field("battery/voltage", self.pack.voltage)
+        group.add_record_field("battery/current", self.pack.current)
+
+    def power(self) -> np.ndarray:
+        """Electrical power (N,) [W] each drone draws now; 0 for crashed ones."""
+        group = self.group
+        if isinstance(group, QuadcopterGroup):
+            power = rotor_power(
+                group.state.rotor_speed, group.physics["torque_coefficient"], self.config
+            )
+        else:
+            power = throttle_power(
+                group.controls[:, 3], self.config.aircraft_max_power, self.config
+            )
+        return np.where(self.group.status.code < _FROZEN, power, 0.0)
+
+    def discharge(self, time: float, dt: float) -> None:
+        was_empty = self.pack.empty.copy()
+        self.pack.discharge(dt, power=self.power())
+        self.energy_wh += self.pack.voltage * self.pack.current * dt / 3600.0
+        self.elapsed += dt
+        self.state_of_charge[:] = self.pack.state_of_charge
+        self.empty_time[self.pack.empty & ~was_empty] = time
+        if self.config.land_when_empty:
+            low = (self.state_of_charge <= self.config.land_at_charge) | self.pack.empty
+            self._start_landing(low & ~self.landing, time)
+            self._land(dt)
+
+    def _start_landing(self, starting: np.ndarray, time: float) -> None:
+        if not starting.any():
+            return
+        self.landing |= starting
+        self.landing_time[starting] = time
+        position = self.group.state.position_ned[starting]
+        self.target_down[starting] = position[:, 2]
+        self.hold[starting] = position[:, :2]
+
+    def _land(self, dt: float) -> None:
+        """Command the landing drones down at the descent speed."""
+        index = np.flatnonzero(self.landing & (self.group.status.code < _FROZEN))
+        if index.size == 0:
+            return
+        speed = self.config.descent_speed
+        self.target_down[index] = np.minimum(self.target_down[index] + speed * dt, 0.5)
+        command, group = self.group.command, self.group
+        if isinstance(group, FixedWingGroup):
+            if group.mode == FixedWingMode.COURSE:
+                command.altitude[index] = -self.target_down[index]
+            return
+        mode = group.mode
+        if mode == AutopilotMode.VELOCITY:
+            command.velocity_ned[index] = (0.0, 0.0, speed)
+        elif mode == AutopilotMode.ACCELERATION:
+            velocity = group.state.velocity_ned[index]
+            command.acceleration_ned[index] = _CAPTURE_GAIN * ((0.0, 0.0, speed) - velocity)
+        elif mode == AutopilotMode.POSITION:
+            command.position_ned[index, :2] = self.hold[index]
+            command.position_ned[index, 2] = self.target_down[index]
+        elif mode == AutopilotMode.ATTITUDE:
+            command.altitude[index] = -self.target_down[index]
+            command.roll_pitch[index] = 0.0
+
+    def summary(self) -> dict[str, Any]:
+        """Endurance, charge and landing figures of the group."""
+        pack, capacity = self.pack, self.config.capacity
+        hours = max(self.elapsed, 1e-12) / 3600.0
+        mean_current = float(np.mean(pack.charge_drawn)) / hours
+        endurance = capacity / mean_current * 3600.0 if mean_current > 0 else math.inf
+        return {
+            "endurance_s": endurance,
+            "mean_current_a": mean_current,
+            "mean_power_w": float(np.mean(self.energy_wh)) / hours,
+            "energy_used_wh": float(np.sum(self.energy_wh)),
+            "state_of_charge_min": float(np.min(self.state_of_charge)),
+            "state_of_charge_mean": float(np.mean(self.state_of_charge)),
+            "voltage_min_v": float(np.min(pack.voltage)),
+            "empty": int(np.count_nonzero(pack.empty)),
+            "landing": int(np.count_nonzero(self.landing)),
+            "landed_after_landing": int(
+                np.count_nonzero(self.landing & (self.group.status.code == _LANDED))
+            ),
+            "first_landing_s": float(np.nanmin(self.landing_time)) if self.landing.any() else None,
+        }
+
+
+class BatteryStage:
+    """A battery per drone of every quadcopter and 6-DOF aircraft group."""
+
+    name = "battery"
+
+    def __init__(self, sim: Simulation, config: ScenarioConfig) -> None:
+        self.rate_hz = config.rates.command_hz
+        self.packs = {
+            name: GroupBattery(group, config.battery)
+            for name, group in sim.groups.items()
+            if isinstance(group, QuadcopterGroup | FixedWingGroup)
+        }
+        self._time: float | None = None
+
+    def __call__(self, sim: Simulation) -> None:
+        dt = 0.0 if self._time is None else sim.time - self._time
+        self._time = sim.time
+        for pack in self.packs.values():
+            pack.discharge(sim.time, dt)
+
+    def summary(self) -> dict[str, Any]:
+        return {name: pack.summary() for name, pack in self.packs.items()}
