@@ -1,4 +1,4 @@
-"""The ``aeroswarm`` command: run, list, show and bench.
+"""The ``aeroswarm`` command: run, list, show, sweep, bench, gui and replay.
 
 Bad input (an unknown scenario or key, a value out of range) prints one line
 ``error: <field>: <what is allowed>`` on stderr and exits with code 2.
@@ -6,6 +6,7 @@ Bad input (an unknown scenario or key, a value out of range) prints one line
 
 from __future__ import annotations
 
+import contextlib
 import json
 import signal
 import sys
@@ -393,6 +394,69 @@ def bench(
             f"{result.wall_s:.2f}",
         )
     Console().print(table)
+
+
+HostOption = Annotated[str, typer.Option("--host", help="Address to serve on.")]
+PortOption = Annotated[int, typer.Option("--port", help="Port to serve on.", min=1, max=65535)]
+
+
+def _serve_until_interrupted(address: str, what: str) -> None:
+    console.print(f"{what}: open [bold]{address}[/] in a browser (Ctrl-C to stop)")
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    with contextlib.suppress(KeyboardInterrupt):
+        stop.wait()
+
+
+def _address(host: str, port: int) -> str:
+    shown = "localhost" if host in ("0.0.0.0", "127.0.0.1") else host
+    return f"http://{shown}:{port}"
+
+
+@app.command()
+def gui(
+    host: HostOption = "127.0.0.1",
+    port: PortOption = 8080,
+    out: Annotated[
+        Path, typer.Option("--out", "-o", help="Folder for the GUI's run folders.")
+    ] = Path("runs"),
+) -> None:
+    """Open the browser GUI: set up, run, steer and watch any scenario in 3D."""
+    from aeroswarm.gui.app import serve
+
+    try:
+        app_ = serve(host=host, port=port, out=out)
+    except OSError as error:
+        _fail(ConfigError(f"--port {port}: cannot serve on {host}:{port} ({error.strerror})"))
+    _serve_until_interrupted(_address(host, port), "aeroswarm gui")
+    app_.close()
+
+
+@app.command()
+def replay(
+    run_dir: Annotated[Path, typer.Argument(help="A run folder (with recording.h5).")],
+    html: Annotated[
+        Path | None, typer.Option("--html", help="Write a standalone HTML replay here instead.")
+    ] = None,
+    host: HostOption = "127.0.0.1",
+    port: PortOption = 8080,
+) -> None:
+    """Replay a recorded run in the viewer, or write it as one standalone HTML file."""
+    from aeroswarm.gui.replay import load_run, write_html_replay
+    from aeroswarm.gui.replay import replay as open_replay
+
+    try:
+        if html is not None:
+            path = write_html_replay(load_run(run_dir), html, title=run_dir.name)
+            console.print(f"wrote {path}")
+            return
+        viewer = open_replay(run_dir, host=host, port=port)
+    except ConfigError as error:
+        _fail(error)
+    except OSError as error:
+        _fail(ConfigError(f"--port {port}: cannot serve on {host}:{port} ({error.strerror})"))
+    _serve_until_interrupted(_address(host, port), f"aeroswarm replay {run_dir}")
+    viewer.close()
 
 
 def main() -> None:

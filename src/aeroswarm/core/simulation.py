@@ -239,6 +239,11 @@ class Simulation:
         """End the run after this tick (a scenario's goal is met); ``run`` returns early."""
         self._stop_requested = True
 
+    @property
+    def stop_requested(self) -> bool:
+        """Whether a stage asked to end the run (see :meth:`request_stop`)."""
+        return self._stop_requested
+
     def mark_status_changed(self) -> None:
         """A stage changed some drone's status arrays (collected into events after the tick)."""
         self._status_touched = True

@@ -95,8 +95,9 @@ def swarm_plot(metrics_csv: Path, recording: Recording, path: Path, *, title: st
 
 def flight_gif(recording: Recording, path: Path, *, title: str = "", fps: int = 12) -> Path:
     """``flight.gif``: the flock seen from above by a camera that follows its centre, with
-    the obstacles and a short tail behind each agent."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    the obstacles and a short tail behind each agent; an MP4 (H.264, with imageio-ffmpeg's
+    encoder) when ``path`` ends in ``.mp4``."""
+    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
     plt = _matplotlib()
     time = recording.time
@@ -139,6 +140,14 @@ def flight_gif(recording: Recording, path: Path, *, title: str = "", fps: int = 
 
     animation = FuncAnimation(figure, draw, frames=frames.size, blit=False)
     path.parent.mkdir(parents=True, exist_ok=True)
-    animation.save(path, writer=PillowWriter(fps=fps), dpi=80)
+    if path.suffix == ".mp4":
+        import imageio_ffmpeg
+        import matplotlib
+
+        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+    else:
+        writer = PillowWriter(fps=fps)
+    animation.save(path, writer=writer, dpi=80)
     plt.close(figure)
     return path

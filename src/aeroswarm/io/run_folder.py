@@ -91,7 +91,7 @@ def summary(
             group_name: {
                 "kind": group.kind,
                 "drones": group.n,
-                "autopilot": group.mode.label,
+                "autopilot": group.record_attributes()["autopilot"],
                 "integrator": group.integrator,
             }
             for group_name, group in sim.groups.items()
@@ -141,7 +141,20 @@ def run_to_folder(
     tick; the folder then holds what was simulated, with ``"interrupted": true``.
     """
     planned = config if isinstance(config, PlannedRun) else plan_run(config, name=name, out=out)
-    config, name, sim, folder = planned.config, planned.name, planned.sim, planned.folder
+    open_run_folder(planned)
+    interrupted = False
+    try:
+        planned.sim.run(progress=progress, stop=stop)
+    except KeyboardInterrupt:  # Ctrl-C in a Python session
+        interrupted = True
+    finally:
+        planned.sim.close()
+    return close_run_folder(planned, interrupted=interrupted)
+
+
+def open_run_folder(planned: PlannedRun) -> None:
+    """Create the folder, write ``config.yaml`` and record into ``recording.h5`` from now on."""
+    config, sim, folder = planned.config, planned.sim, planned.folder
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "config.yaml").write_text(dump_yaml(config))
     sim.attach_recorder(
@@ -152,13 +165,12 @@ def run_to_folder(
             drones=config.recording.drones,
         )
     )
-    interrupted = False
-    try:
-        sim.run(progress=progress, stop=stop)
-    except KeyboardInterrupt:  # Ctrl-C in a Python session
-        interrupted = True
-    finally:
-        sim.close()
+
+
+def close_run_folder(planned: PlannedRun, *, interrupted: bool = False) -> RunResult:
+    """Close the recording and write ``summary.json``, the scenario's files and plots."""
+    config, name, sim, folder = planned.config, planned.name, planned.sim, planned.folder
+    sim.close()
     interrupted = interrupted or sim.interrupted
     recording = Recording.load(folder / "recording.h5")
     result = summary(sim, recording, name=name, interrupted=interrupted)

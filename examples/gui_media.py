@@ -1,0 +1,61 @@
+"""Make the README's screenshot and GIF of the GUI (docs/images/gui.png, gui.gif).
+
+    python examples/gui_media.py
+
+Starts the GUI, opens it in headless Chromium (Debian's ``chromium``), runs the default
+flocking scenario and steers it: the heading turns east halfway through.
+"""
+
+from __future__ import annotations
+
+import io
+import shutil
+import socket
+import tempfile
+import time
+from pathlib import Path
+
+from PIL import Image
+from playwright.sync_api import sync_playwright
+
+from aeroswarm.gui.app import serve
+
+IMAGES = Path(__file__).resolve().parent.parent / "docs" / "images"
+
+
+def main() -> None:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    app = serve(port=port, out=Path(tempfile.mkdtemp()))
+    frames = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1280, "height": 760})
+        page.goto(f"http://localhost:{port}")
+        page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
+        page.get_by_role("button", name="Start").click()
+        close = page.locator(".mantine-Notification-closeButton")
+        if close.count():  # the notice about software WebGL in a headless browser
+            close.first.click()
+        while app.session is None or app.session.sim.time < 2.0:
+            time.sleep(0.1)
+        for k in range(36):
+            if k == 18:
+                app.sliders["heading"].value = 60
+            time.sleep(0.5)
+            shot = page.screenshot()
+            frames.append(Image.open(io.BytesIO(shot)).convert("RGB"))
+        IMAGES.mkdir(parents=True, exist_ok=True)
+        frames[-1].save(IMAGES / "gui.png")
+        small = [f.resize((800, 475)) for f in frames[::2]]
+        small[0].save(IMAGES / "gui.gif", save_all=True, append_images=small[1:], duration=250,
+                      loop=0, optimize=True)  # fmt: skip
+        browser.close()
+    app.close()
+    app.server.stop()
+    print(f"wrote {IMAGES / 'gui.png'} and {IMAGES / 'gui.gif'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""The browser GUI (``aeroswarm gui``) and the replay viewer (``aeroswarm replay``), on viser."""

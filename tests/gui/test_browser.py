@@ -1,0 +1,121 @@
+"""End to end in real headless Chromium (Debian's chromium, driven by Playwright).
+
+The page is driven as a user would: fill the set-up, press Start, move the wind slider
+and the heading with the keyboard, pause, reset; the assertions are on the Python side
+(the simulation's wind and migration changed). Screenshots go to ``test-artifacts/``
+(or ``$AEROSWARM_ARTIFACTS``).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+playwright = pytest.importorskip("playwright.sync_api")
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None, reason="needs Debian's chromium (.ci/run installs it)"
+)
+ARTIFACTS = Path(os.environ.get("AEROSWARM_ARTIFACTS", "test-artifacts"))
+
+
+def wait_for(condition, timeout=60.0) -> None:
+    end = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < end, "timed out"
+        time.sleep(0.05)
+
+
+@pytest.fixture
+def page():
+    with playwright.sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        yield page
+        browser.close()
+
+
+def choose(page, label: str, option: str) -> None:
+    page.get_by_label(label, exact=True).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def press_slider(page, label: str, key: str, times: int) -> None:
+    slider = page.get_by_text(label, exact=True).locator("xpath=ancestor::div[2]")
+    thumb = slider.get_by_role("slider")
+    thumb.focus()
+    for _ in range(times):
+        thumb.press(key)
+
+
+def test_start_steer_pause_reset_in_chromium(gui, page):
+    page.goto(f"http://localhost:{gui.port}")
+    page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
+    page.get_by_label("Drones", exact=True).fill("12")
+    choose(page, "Fidelity", "fast")
+    page.get_by_label("Wind speed [m/s]", exact=True).fill("4")
+    page.get_by_role("button", name="Start").click()
+    wait_for(lambda: gui.session is not None and gui.session.sim.time > 0.5)
+    session = gui.session
+    assert session.sim.drones == 12 and session.config.uses_point_masses
+
+    press_slider(page, "Wind level [%]", "ArrowLeft", 4)  # 100 % → 80 %
+    wait_for(lambda: session.wind.level_pct == 80.0)
+    wind = session.sim.group.wind_ned
+    press_slider(page, "Heading [deg]", "ArrowRight", 6)  # 0° → 30°
+    wait_for(lambda: session.flock.heading_deg == pytest.approx(30.0))
+    migration = np.array(session.flock.objective.migration_velocity[:2])
+    assert np.degrees(np.arctan2(migration[1], migration[0])) == pytest.approx(30.0)
+    assert np.all(np.isfinite(wind))
+
+    wait_for(lambda: gui.view_updates > 10)
+    page.get_by_role("button", name="Pause").click()
+    wait_for(lambda: session.paused)
+    page.get_by_role("button", name="Resume").wait_for()
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    time.sleep(1.0)  # let the page draw the last view update
+    page.screenshot(path=str(ARTIFACTS / "gui.png"))
+    page.get_by_role("button", name="Resume").click()
+    wait_for(lambda: not session.paused)
+    page.get_by_role("button", name="Reset").click()
+    wait_for(lambda: gui.session is None)
+    assert session.result is not None and (session.result.folder / "summary.json").is_file()
+
+
+def test_bad_input_is_shown_in_the_page(gui, page):
+    page.goto(f"http://localhost:{gui.port}")
+    page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
+    page.get_by_label("Drones", exact=True).fill("0")
+    page.get_by_role("button", name="Start").click()
+    page.get_by_text("drones: must be between 1 and", exact=False).wait_for(timeout=10_000)
+    assert gui.session is None
+    page.get_by_label("Drones", exact=True).fill("8")
+    choose(page, "Fidelity", "fast")
+    page.get_by_role("button", name="Start").click()
+    wait_for(lambda: gui.session is not None)
+    assert gui.session.sim.drones == 8
+
+
+def test_standalone_html_replay_draws(tmp_path, page):
+    from aeroswarm.core.simulation import Simulation
+    from aeroswarm.gui.replay import write_html_replay
+
+    sim = Simulation.from_scenario("flocking", sets=["fidelity=fast", "drones=20", "duration=5"])
+    sim.run()
+    path = write_html_replay(sim.recording, tmp_path / "replay.html", title="replay test")
+    page.goto(path.as_uri())
+    page.get_by_text("replay test").wait_for()
+    time.sleep(0.5)
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    shot = ARTIFACTS / "replay.png"
+    page.screenshot(path=str(shot))
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+    blue = (pixels[..., 2] > 150) & (pixels[..., 0] < 120)  # the drones' colour
+    assert blue.sum() > 50
