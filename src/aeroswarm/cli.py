@@ -154,6 +154,15 @@ def _print_result(result) -> None:
         if final.get("min_distance_m") is not None:
             measures.append(f"min distance {final['min_distance_m']:.3g} m")
         table.add_row("flock at the end", ", ".join(measures))
+    for winner in summary.get("robustness", {}).get("winners", []):
+        if winner["best"] is None:
+            continue
+        margin = winner["lower_than_next_pct"]
+        table.add_row(
+            f"{winner['task']}, {winner['turbulence']}",
+            f"best {winner['best']} (RMS {winner['rms_error']:.3g}), "
+            f"{margin:.1f} % below {winner['next']}; all rows in robustness.csv",
+        )
     if "wind" in summary:
         wind = summary["wind"]
         table.add_row(

@@ -24,8 +24,10 @@ from aeroswarm.config.base import StrictModel, merge, quantity
 from aeroswarm.config.environment import BatteryConfig, EstimationConfig
 from aeroswarm.config.flocking import ObstacleSpec, obstacle_preset
 from aeroswarm.config.guidance import Goal, GuidanceConfig, PathSpec, RandomWaypoints, Waypoint
+from aeroswarm.config.robustness import WindRobustnessConfig
 from aeroswarm.config.validation_errors import describe_validation_error
 from aeroswarm.control.fixed_wing_gains import FixedWingAutopilotDesign
+from aeroswarm.control.linear_design import HinfWeights, LinearControlConfig, LqrWeights
 from aeroswarm.control.quadcopter_gains import (
     QUADCOPTER_LIMIT_PRESETS,
     QuadcopterGainOverrides,
@@ -41,14 +43,25 @@ from aeroswarm.vehicles.quadcopter_parameters import QUADCOPTER_PRESETS, Quadcop
 from aeroswarm.world.city import CityConfig
 from aeroswarm.world.wind import WindConfig
 
-ScenarioType = Literal["controller", "path-follower", "path-manager", "path-planner", "flocking"]
+ScenarioType = Literal[
+    "controller", "path-follower", "path-manager", "path-planner", "flocking", "wind-robustness"
+]
 Vehicle = Literal["quadcopter", "point-mass", "fixed-wing"]
 Fidelity = Literal["realistic", "fast"]
 Integrator = Literal["rk4", "euler", "reference"]
 Preset = Literal["swarmlab", "crazyflie", "aerosonde"]
 Autopilot = Literal[
-    "attitude", "velocity", "acceleration", "position", "rotors", "course", "surfaces"
+    "attitude",
+    "velocity",
+    "acceleration",
+    "position",
+    "rotors",
+    "lqr",
+    "hinf",
+    "course",
+    "surfaces",
 ]
+LINEAR_AUTOPILOTS = ("lqr", "hinf")  # fly linear_control.mode's command
 
 MAX_DRONES = 10_000_000
 
@@ -58,7 +71,15 @@ PRESETS_BY_VEHICLE = {
     "fixed-wing": tuple(FIXED_WING_PRESETS),
 }
 AUTOPILOTS = {
-    ("quadcopter", "realistic"): ("attitude", "velocity", "acceleration", "position", "rotors"),
+    ("quadcopter", "realistic"): (
+        "attitude",
+        "velocity",
+        "acceleration",
+        "position",
+        "rotors",
+        "lqr",
+        "hinf",
+    ),
     ("quadcopter", "fast"): ("velocity", "acceleration", "position"),
     ("point-mass", "realistic"): ("velocity", "acceleration", "position"),
     ("point-mass", "fast"): ("velocity", "acceleration", "position"),
@@ -88,7 +109,7 @@ VEHICLE_DEFAULTS: dict[str, dict[str, Any]] = {
 }
 VEHICLE_DEFAULTS["point-mass"] = VEHICLE_DEFAULTS["quadcopter"]
 VEHICLE_SECTIONS = {
-    "quadcopter": ("quadcopter", "limits", "gains", "point_mass"),
+    "quadcopter": ("quadcopter", "limits", "gains", "point_mass", "linear_control", "lqr", "hinf"),
     "point-mass": ("point_mass",),
     "fixed-wing": ("fixed_wing", "fixed_wing_autopilot", "fixed_wing_fast"),
 }
@@ -163,6 +184,9 @@ class GroupSpec(StrictModel):
     quadcopter: dict[str, Any] | None = None
     limits: dict[str, Any] | None = None
     gains: dict[str, Any] | None = None
+    linear_control: dict[str, Any] | None = None
+    lqr: dict[str, Any] | None = None
+    hinf: dict[str, Any] | None = None
     point_mass: dict[str, Any] | None = None
     fixed_wing: dict[str, Any] | None = None
     fixed_wing_autopilot: dict[str, Any] | None = None
@@ -191,8 +215,8 @@ class ScenarioConfig(StrictModel):
     )
     autopilot: Autopilot = Field(
         "velocity",
-        description="quadcopter: attitude | velocity | acceleration | position | rotors; "
-        "fixed-wing: course | surfaces",
+        description="quadcopter: attitude | velocity | acceleration | position | rotors | "
+        "lqr | hinf; fixed-wing: course | surfaces",
     )
     rates: Rates = Field(default_factory=Rates)
     environment: Environment = Field(default_factory=Environment)
@@ -215,6 +239,11 @@ class ScenarioConfig(StrictModel):
     quadcopter: QuadcopterParameters | None = None
     limits: QuadcopterLimits | None = None
     gains: QuadcopterGainOverrides | None = None
+    linear_control: LinearControlConfig | None = Field(
+        None, description="lqr and hinf autopilots: the mode they fly and their error limits"
+    )
+    lqr: LqrWeights | None = Field(None, description="lqr autopilot: Q and R weights")
+    hinf: HinfWeights | None = Field(None, description="hinf autopilot: weighting functions")
     point_mass: PointMassParameters | None = None
     fixed_wing: FixedWingParameters | None = None
     fixed_wing_autopilot: FixedWingAutopilotDesign | None = None
@@ -252,6 +281,9 @@ class ScenarioConfig(StrictModel):
     stop_at_first_collision: bool = Field(
         False, description="flocking: end the run at the first collision"
     )
+    robustness: WindRobustnessConfig | None = Field(
+        None, description="wind-robustness: controllers, turbulence levels and tasks"
+    )
     groups: list[GroupSpec] | None = Field(
         None, description="mixed fleets: one entry per vehicle group (overrides the keys above)"
     )
@@ -281,6 +313,9 @@ class ScenarioConfig(StrictModel):
             "limits": QUADCOPTER_LIMIT_PRESETS.get(preset),
             "fixed_wing": FIXED_WING_PRESETS.get(preset),
             "gains": QuadcopterGainOverrides(),
+            "linear_control": LinearControlConfig(),
+            "lqr": LqrWeights(),
+            "hinf": HinfWeights(),
             "point_mass": PointMassParameters(),
             "fixed_wing_autopilot": FixedWingAutopilotDesign(),
             "fixed_wing_fast": FixedWingFastParameters(),
@@ -348,6 +383,13 @@ class ScenarioConfig(StrictModel):
             if section not in VEHICLE_SECTIONS[self.vehicle]:
                 object.__setattr__(self, section, None)
         return self
+
+    @property
+    def command_mode(self) -> str:
+        """The mode whose command the autopilot flies (lqr, hinf: ``linear_control.mode``)."""
+        if self.autopilot in LINEAR_AUTOPILOTS and self.linear_control is not None:
+            return self.linear_control.mode
+        return self.autopilot
 
     @property
     def uses_point_masses(self) -> bool:

@@ -2,10 +2,10 @@
 
 ``@kernel`` is ``numba.njit`` with on-disk caching and NumPy's error model (a division
 by zero gives inf or NaN, which the vehicles turn into a "diverged" status, instead of
-raising inside a parallel loop). Kernels release the GIL, so the GUI's view thread (or
-any other Python thread) runs on another core while the simulation steps. Use ``@kernel(inline="always")`` for small hot
-helpers (Numba's call convention is costly with array arguments) and
-``@kernel(parallel=True)`` for loops over drones.
+raising inside a parallel loop). Kernels release the GIL, so the GUI's view thread
+(or any other Python thread) runs on another core while the simulation steps. Use
+``@kernel(inline="always")`` for small hot helpers (Numba's call convention is costly
+with array arguments) and ``@kernel(parallel=True)`` for loops over drones.
 """
 
 from __future__ import annotations

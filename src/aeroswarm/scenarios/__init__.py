@@ -2,7 +2,8 @@
 
 A builder module provides ``build(config) -> Simulation``, ``summarize(sim, recording)
 -> dict`` (the scenario's part of ``summary.json``) and ``plot(recording, config,
-folder) -> list[Path]``.
+folder) -> list[Path]``, and may provide ``files(sim, folder)`` (tables beside the
+summary).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ SCENARIO_TYPES = {
     "path-manager": "aeroswarm.scenarios.guidance",
     "path-planner": "aeroswarm.scenarios.guidance",
     "flocking": "aeroswarm.scenarios.flocking",
+    "wind-robustness": "aeroswarm.scenarios.wind_robustness",
 }
 
 

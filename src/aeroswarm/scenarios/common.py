@@ -8,6 +8,7 @@ import numpy as np
 
 from aeroswarm.config.schema import ScenarioConfig
 from aeroswarm.control.fixed_wing_autopilot import FixedWingMode
+from aeroswarm.control.linear_design import LinearDesign, design_hinf, design_lqr
 from aeroswarm.control.quadcopter_autopilot import AutopilotMode
 from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles.fixed_wing import FixedWingGroup
@@ -36,7 +37,7 @@ def vehicle_group(config: ScenarioConfig, name: str) -> VehicleGroup:
                 outer_loop_hz=rates.outer_loop_hz, gravity=environment.gravity,
                 air_density=environment.air_density,
             )  # fmt: skip
-        mode = AutopilotMode[config.autopilot.upper()]
+        mode = AutopilotMode[config.command_mode.upper()]
         if config.uses_point_masses:
             return PointMassGroup(name, config.drones, config.point_mass, mode)
         return QuadcopterGroup(
@@ -44,11 +45,25 @@ def vehicle_group(config: ScenarioConfig, name: str) -> VehicleGroup:
             gains=config.gains, integrator=config.integrator, physics_hz=rates.physics_hz,
             autopilot_hz=rates.autopilot_hz, outer_loop_hz=rates.outer_loop_hz,
             gravity=environment.gravity, air_density=environment.air_density,
+            linear=linear_design(config), linear_control=config.linear_control,
         )  # fmt: skip
     except ValueError as error:
         if isinstance(error, ConfigError):
             raise
         raise ConfigError(str(error)) from None
+
+
+def linear_design(config: ScenarioConfig) -> LinearDesign | None:
+    """The LQR or H∞ design of an ``lqr`` or ``hinf`` quadcopter config (None otherwise),
+    at the autopilot rate, for the preset's parameters."""
+    if config.autopilot not in ("lqr", "hinf"):
+        return None
+    design = design_lqr if config.autopilot == "lqr" else design_hinf
+    weights = config.lqr if config.autopilot == "lqr" else config.hinf
+    return design(
+        config.quadcopter, weights, config.command_mode, 1.0 / config.rates.autopilot_hz,
+        config.environment.gravity,
+    )  # fmt: skip
 
 
 def grid_positions(config: ScenarioConfig) -> np.ndarray:
@@ -74,14 +89,16 @@ def placed_group(
     """A group of the config, placed on its start grid; returns it and the starts (N, 3).
 
     autopilots: the autopilot each vehicle must fly for this scenario (``purpose`` names
-    the scenario in the error). Each start is scattered by ``start.scatter`` with ``rng``,
+    the scenario in the error); a quadcopter may fly it with the lqr or hinf autopilot
+    in that mode. Each start is scattered by ``start.scatter`` with ``rng``,
     and must lie outside the ``city``'s buildings.
     """
     expected = autopilots[config.vehicle]
-    if config.autopilot != expected:
+    if config.command_mode != expected:
+        linear = " (or lqr, hinf with linear_control.mode=" + expected + ")"
         raise ConfigError(
-            f"autopilot: {purpose} flies a {config.vehicle} with the {expected} autopilot "
-            f"(got {config.autopilot!r})"
+            f"autopilot: {purpose} flies a {config.vehicle} with the {expected} autopilot"
+            f"{linear if config.vehicle == 'quadcopter' else ''} (got {config.autopilot!r})"
         )
     group = vehicle_group(config, name)
     starts = grid_positions(config)

@@ -11,6 +11,7 @@ Defaults by autopilot (when ``command`` is not set):
 * acceleration: east acceleration +2 / −2 m/s² every 2 s;
 * position: east offset 10 m / 0 m every 6 s;
 * rotors: every rotor at the hover command;
+* lqr, hinf: those of ``linear_control.mode`` (velocity or position);
 * course (fixed-wing): the book's chapter-6 test, airspeed 28 / 22 m/s every 20 s,
   altitude 120 / 80 m every 40 s, course 225° / 135° every 30 s;
 * surfaces (fixed-wing): the trim controls.
@@ -135,9 +136,9 @@ def square_wave(wave: SquareWave | float, time: float) -> float | None:
 
 def command_axes(config: ScenarioConfig) -> dict[str, SquareWave | float]:
     """The mode's default waves merged with the config's ``command`` (validated)."""
-    axes = {axis.name: axis for axis in MODE_AXES[config.autopilot]}
+    axes = {axis.name: axis for axis in MODE_AXES[config.command_mode]}
     if config.command is None:
-        return dict(DEFAULT_COMMANDS[config.autopilot])
+        return dict(DEFAULT_COMMANDS[config.command_mode])
     for name in config.command:
         if name not in axes:
             raise ConfigError(
@@ -190,7 +191,7 @@ def build(config: ScenarioConfig) -> Simulation:
         group = vehicle_group(group_config, name)
         group.place(grid_positions(group_config), math.radians(group_config.start.yaw_deg))
         generator = CommandGenerator(
-            group, command_axes(group_config), config.rates.command_hz, group_config.autopilot
+            group, command_axes(group_config), config.rates.command_hz, group_config.command_mode
         )
         groups.append(group)
         generators.append(generator)
@@ -223,7 +224,7 @@ def group_tracking(recording: Recording, group: str, autopilot: str) -> dict:
 def summarize(sim: Simulation, recording: Recording) -> dict:
     """``tracking`` of the first group; ``tracking_by_group`` when there are several."""
     by_group = {
-        name: group_tracking(recording, name, group_config.autopilot)
+        name: group_tracking(recording, name, group_config.command_mode)
         for name, group_config in sim.config.group_configs()
     }
     result = {"tracking": next(iter(by_group.values()))}

@@ -6,6 +6,11 @@ parallel for large groups) it runs the autopilot at its rate and integrates the
 updates (zero-order hold). Drones do not interact inside a tick, so looping over
 drones outside and time inside is exact, and keeps one drone's state in cache.
 
+The autopilot is the PID cascade of :mod:`aeroswarm.control.quadcopter_autopilot`, or,
+given a ``linear`` design (the ``lqr`` and ``hinf`` autopilots), the linear law of
+:mod:`aeroswarm.control.linear_autopilot` at the autopilot rate, flying the velocity
+or position commands of the group's mode.
+
 The ``reference`` integrator replaces the fixed-step integration by SciPy's DOP853
 with tight tolerances over each physics step, for validation only.
 """
@@ -17,6 +22,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import prange
 
+from aeroswarm.control.linear_autopilot import SETTINGS_SIZE, LinearAutopilot, linear_step
+from aeroswarm.control.linear_design import LinearControlConfig, LinearDesign
 from aeroswarm.control.quadcopter_autopilot import (
     AutopilotMode,
     QuadcopterAutopilotState,
@@ -82,6 +89,8 @@ class StepSettings(NamedTuple):
     outer_period: int  # physics steps between outer-loop updates
     dt: float  # physics step [s]
     fly_on_feedback: bool  # the autopilot reads the feedback rows, not the true state
+    linear: bool  # the linear law (lqr, hinf) flies instead of the PID cascade
+    knows_wind: bool  # on the truth, the PID cancels the drag with the true wind (else none)
 
 
 @kernel(inline="always")
@@ -99,10 +108,13 @@ def _named(arrays):
 @kernel
 def _advance_drone(
     i, state, status, command, setpoint, autopilot_state, physics, gains, limits, rotor_command,
-    wind_ned, feedback, gravity, air_density, mode, method, autopilot_period, outer_period, dt,
-    fly_on_feedback, first_step, n_steps,
+    wind_ned, feedback, law, gravity, air_density, mode, method, autopilot_period, outer_period,
+    dt, fly_on_feedback, linear, knows_wind, first_step, n_steps,
 ):  # fmt: skip
     """Advance drone ``i`` by ``n_steps``; returns 1 if its status changed.
+
+    With ``linear`` the linear law ``law`` (a :class:`LinearAutopilot`) replaces the PID
+    cascade, once every ``autopilot_period`` steps.
 
     With ``fly_on_feedback`` the autopilot reads row i of ``feedback`` (N, FEEDBACK_SIZE),
     an estimate of the state and the wind held over the call, instead of the true state
@@ -132,13 +144,22 @@ def _advance_drone(
     if fly_on_feedback:
         known_wind = (feedback[i, STATE_SIZE], feedback[i, STATE_SIZE + 1],
                       feedback[i, STATE_SIZE + 2])  # fmt: skip
+    elif not knows_wind:
+        known_wind = (0.0, 0.0, 0.0)
     inverse_dt = 1.0 / dt
+    linear_scratch = np.empty(28 + law.state.shape[1])
     for k in range(n_steps):
         step = first_step + k
         if fly_on_feedback:
             for j in range(4):
                 seen[ROTOR_SPEED + j] = x[ROTOR_SPEED + j]
-        if step % outer_period == 0:
+        if linear:
+            if step % autopilot_period == 0:
+                linear_step(i, seen, command, params, limit, law, setpoint, gravity,
+                            air_density, known_wind, commands, linear_scratch)  # fmt: skip
+                for j in range(4):
+                    speed_command[j] = commands[j] * max_speed
+        elif step % outer_period == 0:
             outer_loop(
                 i,
                 seen,
@@ -154,7 +175,7 @@ def _advance_drone(
                 known_wind,
                 outer_period * dt,
             )
-        if step % autopilot_period == 0:
+        if not linear and step % autopilot_period == 0:
             inner_loop(
                 i,
                 seen,
@@ -199,7 +220,7 @@ def _advance_drone(
 
 def _advance_all(
     state, status, command, setpoint, autopilot_state, physics, gains, limits, rotor_command,
-    wind_ned, feedback, settings, first_step, n_steps,
+    wind_ned, feedback, law, settings, first_step, n_steps,
 ):  # fmt: skip
     # Named tuples are rebuilt here, not in a helper: Numba's parallel loops must see
     # where each tuple they pass on comes from.
@@ -208,13 +229,16 @@ def _advance_all(
     command = QuadcopterCommand(*command)
     setpoint = QuadcopterSetpoint(*setpoint)
     autopilot_state = QuadcopterAutopilotState(*autopilot_state)
-    gravity, air_density, mode, method, autopilot_period, outer_period, dt, on_feedback = settings
+    law = LinearAutopilot(*law)
+    (gravity, air_density, mode, method, autopilot_period, outer_period, dt, on_feedback,
+     linear, knows_wind) = settings  # fmt: skip
     changed = 0
     for i in prange(rotor_command.shape[0]):
         changed += _advance_drone(
             i, state, status, command, setpoint, autopilot_state, physics, gains, limits,
-            rotor_command, wind_ned, feedback, gravity, air_density, mode, method,
-            autopilot_period, outer_period, dt, on_feedback, first_step, n_steps,
+            rotor_command, wind_ned, feedback, law, gravity, air_density, mode, method,
+            autopilot_period, outer_period, dt, on_feedback, linear, knows_wind, first_step,
+            n_steps,
         )  # fmt: skip
     return changed
 
@@ -227,7 +251,7 @@ def _autopilot_all(arrays, records, rotor_command, wind_ned, settings, run_outer
     """The autopilot of every active drone once (the reference integrator's path)."""
     state, status, command, setpoint, autopilot_state = _named(arrays)
     physics, gains, limits = records
-    gravity, air_density, mode, _, autopilot_period, outer_period, dt, _ = settings
+    gravity, air_density, mode, _, autopilot_period, outer_period, dt, _, _, knows_wind = settings
     work = np.empty((2, STATE_SIZE))
     for i in range(rotor_command.shape[0]):
         if status.code[i] >= 2:
@@ -246,7 +270,7 @@ def _autopilot_all(arrays, records, rotor_command, wind_ned, settings, run_outer
                 setpoint,
                 gravity,
                 air_density,
-                (wind_ned[i, 0], wind_ned[i, 1], wind_ned[i, 2]),
+                (wind_ned[i, 0], wind_ned[i, 1], wind_ned[i, 2]) if knows_wind else (0.0, 0.0, 0.0),
                 outer_period * dt,
             )
         inner_loop(
@@ -375,7 +399,12 @@ class QuadcopterGroup(VehicleGroup):
         outer_loop_hz: float = 100.0,
         gravity: float = 9.81,
         air_density: float = 1.2682,
+        linear: LinearDesign | None = None,
+        linear_control: LinearControlConfig | None = None,
     ) -> None:
+        """``linear``: a design of :mod:`aeroswarm.control.linear_design` (at the period
+        1/``autopilot_hz``) that flies instead of the PID cascade, in the mode it was
+        designed for; ``linear_control`` its error limits."""
         if integrator not in INTEGRATORS:
             raise ValueError(f"integrator: {integrator!r} is not one of {', '.join(INTEGRATORS)}")
         clock = Clock(physics_hz)
@@ -430,6 +459,47 @@ class QuadcopterGroup(VehicleGroup):
         self.feedback: np.ndarray | None = None
         self._euler = np.zeros((n, 3))
         self._setpoint_euler = np.full((n, 3), np.nan)
+        self.knows_wind = True
+        """The PID cancels the body drag with the true wind when it flies on the truth;
+        False: with none (the wind is then an unmeasured disturbance, as for lqr/hinf)."""
+        self.linear = linear
+        self.law = self._linear_law(linear, linear_control or LinearControlConfig(), autopilot_hz)
+
+    def _linear_law(
+        self, design: LinearDesign | None, config: LinearControlConfig, autopilot_hz: float
+    ) -> LinearAutopilot:
+        if design is None:
+            return LinearAutopilot.placeholder()
+        if self.integrator == "reference":
+            raise ConfigError(f"integrator: the {design.kind} autopilot needs rk4 or euler")
+        if self.mode.label != design.mode:
+            raise ConfigError(f"linear_control.mode: the design is for {design.mode} mode")
+        if abs(design.period * autopilot_hz - 1.0) > 1e-9:
+            raise ConfigError(f"rates.autopilot_hz: the {design.kind} design is for another rate")
+        settings = np.zeros(SETTINGS_SIZE)
+        settings[:] = (
+            float(design.mode == "position"),
+            design.hover_speed,
+            config.velocity_error_max,
+            config.position_error_max,
+            np.radians(config.yaw_error_max_deg),
+            config.integration_band,
+            np.radians(config.integration_band_yaw_deg),
+            self.limits["tilt_max"][0],
+            config.integration_speed,
+            design.period,
+            config.reference_bandwidth,
+            config.velocity_reference_bandwidth,
+        )
+        return LinearAutopilot(
+            design.gain, design.a_c, design.b_e, design.b_u, settings,
+            np.zeros((self.n, design.a_c.shape[0])), np.full((self.n, 9), np.nan),
+        )  # fmt: skip
+
+    @property
+    def autopilot(self) -> str:
+        """The autopilot's name: the mode's (PID cascade), or ``lqr`` / ``hinf``."""
+        return self.linear.kind if self.linear is not None else self.mode.label
 
     # -- set-up ---------------------------------------------------------------------
 
@@ -486,6 +556,8 @@ class QuadcopterGroup(VehicleGroup):
         self.command.rotors[:] = command[:, None]
         for array in self.autopilot_state:
             array[:] = 0
+        self.law.state[:] = 0.0
+        self.law.reference[:] = np.nan
 
     # -- stepping -------------------------------------------------------------------
 
@@ -501,7 +573,7 @@ class QuadcopterGroup(VehicleGroup):
         kernel = _advance_parallel if self.n >= PARALLEL_THRESHOLD else _advance_serial
         return kernel(
             *self._arrays(), *self._records(), self.rotor_command, self.wind_ned,
-            self._feedback, self._settings(dt), first_step, n_steps,
+            self._feedback, tuple(self.law), self._settings(dt), first_step, n_steps,
         )  # fmt: skip
 
     def _arrays(self) -> tuple[tuple[np.ndarray, ...], ...]:
@@ -532,6 +604,8 @@ class QuadcopterGroup(VehicleGroup):
                 self.outer_period,
                 dt,
                 self.feedback is not None,
+                self.linear is not None,
+                self.knows_wind,
             )
         )
 
@@ -599,13 +673,16 @@ class QuadcopterGroup(VehicleGroup):
 
     @property
     def velocity_response_time(self) -> np.ndarray:
-        """1/K_v of the horizontal velocity loop [s] (its dominant time constant)."""
+        """1/K_v of the horizontal velocity loop [s] (its dominant time constant); for a
+        linear law the 63 % time of its design model's horizontal velocity step."""
+        if self.linear is not None:
+            return np.full(self.n, self.linear.velocity_time_constant)
         return 1.0 / self.gains["velocity_horizontal"]
 
     def record_attributes(self) -> dict[str, object]:
         return {
             "kind": self.kind,
-            "autopilot": self.mode.label,
+            "autopilot": self.autopilot,
             "integrator": self.integrator,
             "rotor_max_speed": self.physics["rotor_max_speed"],
         }
