@@ -102,10 +102,12 @@ def _advance_agent(
         params.wind_fraction * wind_ned[i, 1],
         params.wind_fraction * wind_ned[i, 2],
     )
+    drifting = params.wind_fraction > 0.0  # most fast runs ignore the wind: skip the work
     for k in range(n_steps):
         p0, p1, p2, v0, v1, v2 = p[0], p[1], p[2], v[0], v[1], v[2]
-        for j in range(3):
-            v[j] -= drift[j]  # the air-relative velocity
+        if drifting:
+            for j in range(3):
+                v[j] -= drift[j]  # the air-relative velocity
         if mode == _POSITION:
             for j in range(3):
                 v_c[j] = params.position_gain * (command_position[i, j] - p[j])
@@ -135,8 +137,10 @@ def _advance_agent(
             v[0] *= speed_h / horizontal
             v[1] *= speed_h / horizontal
         v[2] = min(speed_v, max(-speed_v, v[2]))
+        if drifting:
+            for j in range(3):
+                v[j] += drift[j]
         for j in range(3):
-            v[j] += drift[j]
             p[j] += v[j] * dt
         time = (first_step + k + 1) * dt
         if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):

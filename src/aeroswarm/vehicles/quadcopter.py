@@ -125,8 +125,11 @@ def _advance_drone(
         return 0
     initial_status = status.code[i]
     params, gain, limit = physics[i], gains[i], limits[i]
-    work = np.empty((8, STATE_SIZE))
+    # One allocation per drone and call: the integrator's rows, then the linear law's.
+    extra = (28 + law.state.shape[1] + STATE_SIZE - 1) // STATE_SIZE if linear else 0
+    work = np.empty((8 + extra, STATE_SIZE))
     x, x_previous, scratch = work[5], work[6], work[7]
+    linear_scratch = work[8:].reshape(-1)
     load_state(state, i, x)
     seen = x  # what the autopilot sees
     if fly_on_feedback:
@@ -147,7 +150,6 @@ def _advance_drone(
     elif not knows_wind:
         known_wind = (0.0, 0.0, 0.0)
     inverse_dt = 1.0 / dt
-    linear_scratch = np.empty(28 + law.state.shape[1])
     for k in range(n_steps):
         step = first_step + k
         if fly_on_feedback:
