@@ -295,7 +295,9 @@ class GuiApp:
         return path
 
     def close(self) -> None:
+        """Stop drawing and end the run (before the server stops)."""
         self._closing.set()
+        self._loop.join(2.0)
         self._end_session()
 
     # -- helpers ------------------------------------------------------------------------

@@ -35,7 +35,7 @@ from aeroswarm.io.run_folder import (
 )
 from aeroswarm.world.wind import wind_from_direction
 
-CHUNK_S = 1.0 / 30.0  # simulated seconds per step of the run thread
+CHUNK_S = 1.0 / 60.0  # simulated seconds per step of the run thread
 GUI_SCENARIOS = (
     "flocking",
     "flocking-city",
@@ -112,7 +112,7 @@ class SetupChoices:
 class History:
     """The last ``length`` samples of what the live plots show."""
 
-    length: int = 600
+    length: int = 1800  # 30 s of chunks
     time: list[float] = field(default_factory=list)
     series: dict[str, list[float]] = field(default_factory=dict)
 
