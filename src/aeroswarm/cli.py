@@ -114,7 +114,8 @@ def _run_with_progress(planned, stop: threading.Event):
         TimeElapsedColumn(),
     )
     with Progress(*columns, console=console, transient=False) as progress:
-        drones = f"{config.drones} drone{'s' * (config.drones > 1)}"
+        count = planned.sim.drones  # every group, mixed fleets included
+        drones = f"{count} drone{'s' * (count > 1)}"
         task = progress.add_task(f"{planned.name} ({drones})", total=config.duration, rtf="")
 
         def report(sim) -> None:
