@@ -56,10 +56,12 @@ class WindStage:
         self.speed_sum = 0.0
         self.speed_max = 0.0
         self.updates = 0
+        self.calls = 0
+        self.stats_every = max(1, round(self.rate_hz / 10.0))
         for group in self.groups:
             group.add_record_field("wind_ned", group.wind_ned)
         self(sim)  # the wind at the start, for the aircraft's trim below
-        self.speed_sum, self.speed_max, self.updates = 0.0, 0.0, 0
+        self.speed_sum, self.speed_max, self.updates, self.calls = 0.0, 0.0, 0, 0
         for group in self.groups:
             if isinstance(group, FixedWingGroup):
                 flying = group.status.code == int(Status.FLYING)
@@ -79,6 +81,9 @@ class WindStage:
             wind = self.wind.update(sim.time, self._position, self._velocity)
             for group, start, end in rows:
                 group.wind_ned[:] = wind[start:end]
+        self.calls += 1
+        if (self.calls - 1) % self.stats_every:
+            return  # the summary's statistics are sampled at about 10 Hz
         speed = np.linalg.norm(wind, axis=1)
         self.speed_sum += float(np.mean(speed))
         self.speed_max = max(self.speed_max, float(np.max(speed)))

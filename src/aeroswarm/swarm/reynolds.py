@@ -22,10 +22,10 @@ from numba import prange
 
 from aeroswarm.config.base import StrictModel, quantity
 from aeroswarm.core.kernel import serial_and_parallel
-from aeroswarm.swarm.neighbors import PARALLEL_MIN_AGENTS, Neighbors
+from aeroswarm.swarm.neighbors import Neighbors
 from aeroswarm.swarm.objective import objective_velocity
 from aeroswarm.swarm.obstacles import surface_point
-from aeroswarm.swarm.rule import Output, SwarmContext
+from aeroswarm.swarm.rule import Output, SwarmContext, run_rule_kernel
 
 
 class Reynolds(StrictModel):
@@ -68,25 +68,12 @@ class Reynolds(StrictModel):
         context: SwarmContext,
     ) -> np.ndarray:
         """Steering accelerations, (N, 3) NED [m/s²]."""
-        seen_positions, seen_velocities = context.seen(positions, velocities)
-        objective = context.objective
-        migration, goal = objective.kernel_arrays()
-        out = np.empty_like(positions)
-        loop = _command_parallel if positions.shape[0] >= PARALLEL_MIN_AGENTS else _command_serial
-        loop(
+        return run_rule_kernel(
+            (_command_serial, _command_parallel),
             positions,
             velocities,
-            seen_positions,
-            seen_velocities,
-            neighbors.offsets,
-            neighbors.indices,
-            context.obstacles.kinds,
-            context.obstacles.geometry,
-            migration,
-            goal,
-            objective.goal_speed,
-            objective.goal_slowing_distance,
-            context.dims,
+            neighbors,
+            context,
             self.separation_radius,
             self.alignment_radius,
             self.cohesion_radius,
@@ -96,9 +83,7 @@ class Reynolds(StrictModel):
             self.objective_weight,
             self.obstacle_radius,
             self.obstacle_weight,
-            out,
         )
-        return out
 
 
 def _command_loop(

@@ -32,7 +32,7 @@ from typing import Literal, Protocol, runtime_checkable
 
 import numpy as np
 
-from aeroswarm.swarm.neighbors import Neighbors
+from aeroswarm.swarm.neighbors import PARALLEL_MIN_AGENTS, Neighbors
 from aeroswarm.swarm.objective import Objective
 from aeroswarm.swarm.obstacles import Obstacles
 
@@ -82,3 +82,26 @@ class SwarmRule(Protocol):
         neighbors: Neighbors,
         context: SwarmContext,
     ) -> np.ndarray: ...
+
+
+def run_rule_kernel(
+    kernels: tuple, positions: np.ndarray, velocities: np.ndarray, neighbors: Neighbors,
+    context: SwarmContext, *parameters: float,
+) -> np.ndarray:  # fmt: skip
+    """Call a rule's (serial, parallel) kernel pair with the arguments Reynolds' and
+    Vásárhelyi's rules share: own and seen states, neighbour lists, obstacles, the
+    objective (migration, goal, goal speed, slowing distance) and ``dims``, then the
+    rule's ``parameters`` and the (N, 3) output array, which is returned."""
+    seen_positions, seen_velocities = context.seen(positions, velocities)
+    objective = context.objective
+    migration, goal = objective.kernel_arrays()
+    out = np.empty_like(positions)
+    serial, parallel = kernels
+    loop = parallel if positions.shape[0] >= PARALLEL_MIN_AGENTS else serial
+    loop(
+        positions, velocities, seen_positions, seen_velocities, neighbors.offsets,
+        neighbors.indices, context.obstacles.kinds, context.obstacles.geometry, migration,
+        goal, objective.goal_speed, objective.goal_slowing_distance, context.dims,
+        *parameters, out,
+    )  # fmt: skip
+    return out
