@@ -9,7 +9,8 @@ copied (``git archive``) into a temporary folder as the package ``aeroswarm_then
 both build the same scenario (``controller``, commands at 5 Hz) and, after 0.5 s of
 flight, ``group.advance`` runs ``--calls`` calls of ``--steps`` physics steps on each,
 interleaved, ``--rounds`` times. It prints the best process time of each and their
-ratio (now / then; above 1: this checkout is slower). The revision must have
+ratio (now / then; above 1: this checkout is slower), and the median of the rounds'
+ratios (the two run in alternating order). The revision must have
 ``aeroswarm.Simulation.from_scenario`` and a group with ``advance(first_step,
 n_steps, dt)``.
 """
@@ -78,16 +79,20 @@ def main() -> None:
             groups[label] = sim.group
         dt, first = 0.002, 1000
         times: dict[str, list[float]] = {"then": [], "now": []}
+        labels = list(groups)
         for round_ in range(arguments.rounds + 1):  # the first round warms up
-            for label, group in groups.items():
-                elapsed = best_time(group, first, arguments.calls, arguments.steps, dt)
+            # Alternate which runs first: the second of a pair runs on a warmer cache.
+            for label in labels if round_ % 2 else labels[::-1]:
+                elapsed = best_time(groups[label], first, arguments.calls, arguments.steps, dt)
                 if round_:
                     times[label].append(elapsed)
         then, now = min(times["then"]), min(times["now"])
+        ratios = sorted(b / a for a, b in zip(times["then"], times["now"], strict=True))
         drone_steps = arguments.drones * arguments.calls * arguments.steps
         print(f"N = {arguments.drones}: {arguments.revision} {then:.4f} s "
               f"({drone_steps / then:,.0f} drone-steps/s), now {now:.4f} s "
-              f"({drone_steps / now:,.0f}), now/then {now / then:.3f}")  # fmt: skip
+              f"({drone_steps / now:,.0f}), now/then {now / then:.3f} (best), "
+              f"{ratios[len(ratios) // 2]:.3f} (median of the rounds)")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ explained in ``docs/architecture.md``):
    per-drone function compiled on its own (``@kernel`` without ``inline``: the 6-DOF
    kernels, which rebuild their named tuples there). An inlined helper that writes
    through arrays taken out of a tuple, named or plain, loses writes (Numba 0.68
-   privatises the tuple per thread); below the per-drone function anything goes.
+   privatises the tuple per thread).
 3. Every loop over drones is written once with ``prange`` and compiled twice by
    :func:`drone_loop`, which picks the serial or the parallel twin by the number of
    items, ``parallel_from``: starting and joining the threads costs microseconds, so
@@ -30,6 +30,10 @@ explained in ``docs/architecture.md``):
    microseconds (a 6-DOF drone's tick with its autopilot) use
    :data:`PARALLEL_FROM_HEAVY`; loops of cheap items (a point-mass step, a geometry
    query, a filter update) :data:`PARALLEL_FROM_LIGHT`.
+4. Below the per-drone function, hot helpers take scalars and records and return
+   scalars; the function that owns the arrays reads and writes them: every array
+   handed to a helper (inlined or not, alone or in a tuple) costs a reference-count
+   increment and decrement per call.
 """
 
 from __future__ import annotations
