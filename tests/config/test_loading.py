@@ -32,6 +32,20 @@ def test_set_values_are_parsed_as_yaml():
     assert config.command == {"velocity_n": 2.5} and config.drones == 4
 
 
+@pytest.mark.parametrize(
+    "sets", [["battery=true", "battery.capacity=0.1"], ["battery.capacity=0.1", "battery=true"]]
+)
+def test_an_optional_section_switched_on_takes_keys_before_and_after(sets):
+    config = load_scenario("controller", sets=sets)
+    assert config.battery.capacity == 0.1
+    assert config.battery.e0 == load_scenario("controller", sets=["battery=true"]).battery.e0
+
+
+def test_a_key_below_a_switched_off_section_is_refused():
+    with pytest.raises(ConfigError, match="battery is not a section"):
+        load_scenario("controller", sets=["battery=false", "battery.capacity=0.1"])
+
+
 def test_resolved_config_round_trips(tmp_path):
     config = load_scenario("controller", sets=["preset=crazyflie", "drones=3"])
     path = tmp_path / "config.yaml"

@@ -85,17 +85,23 @@ def parse_override(text: str) -> tuple[list[str], Any]:
 
 
 def apply_override(data: dict[str, Any], path: list[str], value: Any) -> None:
-    """Set ``data[path[0]][path[1]]… = value``, creating mappings on the way."""
+    """Set ``data[path[0]][path[1]]… = value``, creating mappings on the way.
+
+    An optional section switched on with ``true`` (``--set battery=true``) takes keys
+    of its own after it (``--set battery.capacity=0.1``), and keys set before it stay.
+    """
     node = data
     for depth, part in enumerate(path[:-1]):
         child = node.get(part)
         if not isinstance(child, dict):
-            if child is not None:
+            if child is not None and child is not True:
                 where = ".".join(path[: depth + 1])
                 raise ConfigError(f"--set {'.'.join(path)}: {where} is not a section")
             child = {}
             node[part] = child
         node = child
+    if value is True and isinstance(node.get(path[-1]), dict):
+        return  # the section is on already, with keys of its own
     node[path[-1]] = value
 
 
