@@ -147,6 +147,8 @@ def _print_result(result) -> None:
         if entry.get("rms_error") is not None:
             parts.append(f"RMS error {entry['rms_error']:.3g} {entry['unit']}")
         table.add_row(axis, ", ".join(parts))
+    for row in _goal_rows(summary) if "reached_goal" in summary else []:
+        table.add_row(*row)
     if "final_metrics" in summary:
         hits, final = summary["collisions"], summary["final_metrics"]
         kinds = ("drone_drone", "obstacle", "building", "ground")
@@ -194,6 +196,21 @@ def _print_result(result) -> None:
             f"{event['status']}: {event['cause']}",
         )
     Console().print(table)
+
+
+def _goal_rows(summary: dict) -> list[tuple[str, str]]:
+    """The guidance result rows: goal reached or not, cross-track error, path length."""
+    if summary["time_to_goal_s"] is not None:
+        goal = f"reached at t = {summary['time_to_goal_s']:.1f} s"
+    else:
+        goal = "reached (on the path at the end)" if summary["reached_goal"] else "NOT reached"
+    error, length = summary["cross_track_error_m"], summary["path_length_m"]
+    flown = f"flown {length['flown']:.0f} m"
+    if length["planned"] is not None:
+        flown += f", planned {length['planned']:.0f} m"
+    return [("goal", goal),
+            ("cross-track error", f"mean {error['mean']:.2f} m, max {error['max']:.2f} m"),
+            ("path length", flown)]  # fmt: skip
 
 
 @app.command("list")

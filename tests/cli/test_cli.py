@@ -85,6 +85,18 @@ def test_the_result_table_of_a_one_drone_flock(tmp_path):
     assert "union 1, safety 1" in result.stdout and "order" not in result.stdout
 
 
+@pytest.mark.parametrize(("duration", "goal"), [("60", "reached at t = "), ("5", "NOT reached")])
+def test_the_result_table_of_a_guidance_run_says_whether_the_goal_was_reached(
+    tmp_path, duration, goal
+):
+    """The path manager's waypoints take about 27 s: in 5 s the goal is not reached."""
+    result = aeroswarm("run", "path-manager", "--set", "fidelity=fast", "--set",
+                       f"duration={duration}", "--set", "plots=false", cwd=tmp_path)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert goal in result.stdout
+    assert "cross-track error" in result.stdout and "planned" in result.stdout
+
+
 @pytest.mark.parametrize(
     ("args", "needle"),
     [

@@ -45,14 +45,21 @@ def swarm_plot(metrics_csv: Path, recording: Recording, path: Path, *, title: st
         distances.axhline(
             2 * radius, color="black", ls="--", lw=1.0, label=f"collision 2 r_c = {2 * radius:g} m"
         )
-    near = columns["obstacle_distance_min"]
-    if np.isfinite(near).any():
-        distances.plot(time, near, color=COLORS[1], lw=1.0, label="nearest obstacle")
     neighbours = columns["distance_max"][np.isfinite(columns["distance_max"])]
     top = 1.5 * neighbours.max() if neighbours.size else None
     distances.set_ylim(0, max(top, 4 * radius) if top and np.isfinite(radius) else top)
     distances.set_ylabel("inter-agent distance [m]")
     distances.set_title("distances")
+    handles, labels = distances.get_legend_handles_labels()
+    near = columns["obstacle_distance_min"]
+    if np.isfinite(near).any():  # on its own scale: obstacles may be far away
+        obstacle = distances.twinx()
+        obstacle.plot(time, near, color=COLORS[1], lw=1.0, label="nearest obstacle (right)")
+        obstacle.set_ylim(0, 1.05 * np.nanmax(near))
+        obstacle.set_ylabel("distance to the nearest obstacle [m]")
+        more_handles, more_labels = obstacle.get_legend_handles_labels()
+        handles, labels = handles + more_handles, labels + more_labels
+    distances.legend(handles, labels, fontsize=8, loc="best")
 
     mean, spread = columns["speed_mean"], columns["speed_std"]
     speeds.plot(time, mean, color=COLORS[0], label="mean")
@@ -63,8 +70,11 @@ def swarm_plot(metrics_csv: Path, recording: Recording, path: Path, *, title: st
     speeds.set_ylabel("speed [m/s]")
     speeds.set_title("speed")
 
+    # Union and safety often sit at 1 together: dashes and a wider line keep both seen.
+    styles = (("-", 1.5), ("-", 1.5), ("-", 3.0), ("--", 1.5))
     for k, key in enumerate(("order", "polarization", "union", "safety")):
-        orders.plot(time, columns[key], color=COLORS[k], label=key)
+        style, width = styles[k]
+        orders.plot(time, columns[key], color=COLORS[k], ls=style, lw=width, label=key)
     orders.set_ylim(-0.05, 1.05)
     orders.set_title("order, polarization, union, safety")
 
@@ -79,7 +89,7 @@ def swarm_plot(metrics_csv: Path, recording: Recording, path: Path, *, title: st
     more_handles, more_labels = count.get_legend_handles_labels()
     graph.legend(handles + more_handles, labels + more_labels, fontsize=8, loc="best")
 
-    for axis in (distances, speeds, orders):
+    for axis in (speeds, orders):
         axis.legend(fontsize=8, loc="best")
     for axis in axes.flat:
         axis.grid(alpha=0.3)

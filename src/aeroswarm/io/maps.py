@@ -146,7 +146,8 @@ def _top_view(axis, recording: Recording, max_tracks: int) -> None:
                 label="waypoints",
             )
         positions = recording.group(group)["position_ned"]
-        for drone in range(min(positions.shape[1], max_tracks)):
+        drawn = min(positions.shape[1], max_tracks)
+        for drone in range(drawn):
             axis.plot(
                 positions[:, drone, 1],
                 positions[:, drone, 0],
@@ -155,7 +156,11 @@ def _top_view(axis, recording: Recording, max_tracks: int) -> None:
                 alpha=0.9 if drone == 0 else 0.5,
                 label=f"{group} track" if drone == 0 else None,
             )
-            axis.plot(positions[0, drone, 1], positions[0, drone, 0], "o", color=color, ms=4)
+        first, last = positions[0, :drawn], positions[-1, :drawn]
+        axis.plot(first[:, 1], first[:, 0], "o", color=color, ms=4, ls="none",
+                  label="start" if k == 0 else None)  # fmt: skip
+        axis.plot(last[:, 1], last[:, 0], "D", color=color, ms=5, mfc="white", ls="none",
+                  label="end" if k == 0 else None)  # fmt: skip
     axis.set_aspect("equal")
     axis.set_xlabel("east [m]")
     axis.set_ylabel("north [m]")
