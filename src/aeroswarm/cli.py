@@ -224,11 +224,16 @@ def _grid_values(text: str) -> tuple[str, list]:
     """``key=v1,v2,…`` (or ``key=[…]`` in YAML) → (key, values)."""
     import yaml
 
+    from aeroswarm.config.yaml_input import load_yaml
+
     if "=" not in text:
         raise ConfigError(f"--grid {text!r}: expected key=v1,v2,…")
     key, raw = text.split("=", 1)
     if raw.strip().startswith("["):
-        values = yaml.safe_load(raw)
+        try:
+            values = load_yaml(raw, f"--grid {key}")
+        except yaml.YAMLError:
+            raise ConfigError(f"--grid {key}: {raw!r} is not a valid YAML list") from None
     else:
         from aeroswarm.scenarios.loading import parse_override
 
@@ -258,16 +263,16 @@ def _sample_range(text: str) -> tuple[str, dict]:
 
 def _sweep_spec(scenario: str, grid, sample, samples, seeds, sets, keep_runs):
     """A SweepSpec from the command line, or from a sweep file (a YAML with ``sweep:``)."""
-    import yaml
     from pydantic import ValidationError
 
     from aeroswarm.config.validation_errors import describe_validation_error
+    from aeroswarm.config.yaml_input import load_yaml
     from aeroswarm.sweep import SweepSpec
 
     data: dict = {}
     path = Path(scenario)
     if path.suffix in (".yaml", ".yml") and path.is_file():
-        loaded = yaml.safe_load(path.read_text()) or {}
+        loaded = load_yaml(path.read_text(), str(path)) or {}
         if isinstance(loaded, dict) and "sweep" in loaded:
             data = dict(loaded["sweep"])
     data.setdefault("scenario", scenario)

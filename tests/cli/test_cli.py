@@ -94,6 +94,14 @@ def test_the_result_table_of_a_one_drone_flock(tmp_path):
         (["controller", "--set", "autopilot=banana"], "autopilot: must be one of"),
         (["controller", "--set", "drones=0"], "drones: must be ≥ 1"),
         (["controller", "--set", "rates.command_hz=300"], "rates.command_hz: 300 Hz must divide"),
+        (
+            [
+                "controller",
+                "--set",
+                "start.scatter=[&a [1, 1, 1], &b [*a, *a, *a], " + "*b, " * 8000 + "*b]",
+            ],
+            "--set start.scatter: the YAML expands to more than 100,000 values",
+        ),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_folder(tmp_path, args, needle):
@@ -111,6 +119,7 @@ def test_bad_input_exits_2_with_one_line_and_no_folder(tmp_path, args, needle):
         ("scenario: controller\nwingspan: 3\n", "wingspan: unknown key"),
         ("scenario: controller\nquadcopter:\n  mass: -1\n", "quadcopter.mass: must be > 0"),
         ("scenario: controller\nduration: [1, 2\n", "not valid YAML"),
+        ("scenario: controller\nstart:\n  scatter: &a [*a]\n", "alias refers to its own anchor"),
     ],
 )
 def test_bad_yaml_files_exit_2(tmp_path, text, needle):

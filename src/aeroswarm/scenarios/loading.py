@@ -18,6 +18,7 @@ from pydantic import BaseModel, ValidationError
 
 from aeroswarm.config.base import merge
 from aeroswarm.config.validation_errors import describe_validation_error
+from aeroswarm.config.yaml_input import load_yaml
 from aeroswarm.errors import ConfigError
 from aeroswarm.scenarios.schema import ScenarioConfig
 
@@ -36,7 +37,7 @@ def builtin_scenarios() -> dict[str, str]:
 
 def _read_yaml(text: str, source: str) -> dict[str, Any]:
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text, source)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -75,7 +76,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not all(path):
         raise ConfigError(f"--set {text!r}: empty key")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
+        value = load_yaml(raw, f"--set {key.strip()}") if raw.strip() else ""
     except yaml.YAMLError:
         value = raw
     if isinstance(value, str):  # PyYAML reads "1e3" as text; a number is meant
