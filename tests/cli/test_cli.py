@@ -119,6 +119,7 @@ def test_bad_input_exits_2_with_one_line_and_no_folder(tmp_path, args, needle):
         ("scenario: controller\nwingspan: 3\n", "wingspan: unknown key"),
         ("scenario: controller\nquadcopter:\n  mass: -1\n", "quadcopter.mass: must be > 0"),
         ("scenario: controller\nduration: [1, 2\n", "not valid YAML"),
+        ("drones: 10\n", "scenario: required; it names the scenario type"),
         ("scenario: controller\nstart:\n  scatter: &a [*a]\n", "alias refers to its own anchor"),
     ],
 )

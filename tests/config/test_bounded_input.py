@@ -5,6 +5,7 @@ import time
 import pytest
 
 from aeroswarm import ConfigError, load_scenario
+from aeroswarm.config.validation_errors import MAX_EXCERPT, MAX_PROBLEMS
 
 
 def billion_laughs() -> str:
@@ -48,3 +49,44 @@ def test_a_few_aliases_still_work(tmp_path):
     )
     config = load_scenario(str(path))
     assert [spec.start for spec in config.groups] == [{"altitude": 5.0}] * 2
+
+
+def test_a_long_value_is_quoted_in_an_excerpt():
+    message = refused(sets=["start.scatter=" + "x" * 10_000])
+    assert message.startswith("start.scatter: input should be a valid number")
+    quoted = message[message.index("(got ") + 5 : -1]
+    assert len(quoted) <= MAX_EXCERPT and "..." in quoted
+
+
+def test_a_shape_given_as_a_list_names_its_keys():
+    assert refused(sets=["obstacles={spheres: [[0, 0]]}"]) == (
+        "obstacles.spheres[0]: must be a mapping with the keys north, east, altitude, radius "
+        "(got [0, 0])"
+    )
+
+
+def test_a_file_without_a_scenario_type_shows_a_minimal_one(tmp_path):
+    path = tmp_path / "mine.yaml"
+    path.write_text("drones: 10\n")
+    message = refused(str(path))
+    assert message.startswith("scenario: required; it names the scenario type (controller, ")
+    assert "`scenario: flocking` alone is a valid file, `aeroswarm show flocking`" in message
+    minimal = tmp_path / "minimal.yaml"
+    minimal.write_text("scenario: flocking\n")
+    assert load_scenario(str(minimal)).scenario == "flocking"
+
+
+def test_every_problem_is_listed_one_per_line():
+    message = refused(sets=["drones=0", "duration=-1", "seed=-1"])
+    assert sorted(message.splitlines()) == [
+        "drones: must be ≥ 1 (got 0)",
+        "duration: must be > 0 (got -1)",
+        "seed: must be ≥ 0 (got -1)",
+    ]
+
+
+def test_many_problems_are_listed_up_to_a_bound():
+    keys = ["altitude", "spacing", "scatter"] + [f"x{i}" for i in range(MAX_PROBLEMS)]
+    lines = refused(sets=[f"start.{key}=-1" for key in keys]).splitlines()
+    assert len(lines) == MAX_PROBLEMS + 1
+    assert lines[-1] == f"and {len(keys) - MAX_PROBLEMS} more problems"

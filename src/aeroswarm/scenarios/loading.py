@@ -21,6 +21,7 @@ from aeroswarm.config.validation_errors import describe_validation_error
 from aeroswarm.config.yaml_input import load_yaml
 from aeroswarm.errors import ConfigError
 from aeroswarm.scenarios.schema import ScenarioConfig
+from aeroswarm.scenarios.types import SCENARIO_TYPES
 
 _SCENARIO_PACKAGE = "aeroswarm.config.scenarios"
 
@@ -121,6 +122,12 @@ def load_scenario(
 
 def validate(data: dict[str, Any]) -> ScenarioConfig:
     """The validated configuration, its vehicle groups resolved (so their errors show now)."""
+    if "scenario" not in data:
+        raise ConfigError(
+            f"scenario: required; it names the scenario type ({', '.join(SCENARIO_TYPES.names())})"
+            ": `scenario: flocking` alone is a valid file, `aeroswarm show flocking` prints "
+            "all its keys"
+        )
     try:
         config = ScenarioConfig.model_validate(data)
     except ValidationError as error:
