@@ -94,6 +94,8 @@ def test_the_result_table_of_a_one_drone_flock(tmp_path):
         (["controller", "--set", "autopilot=banana"], "autopilot: must be one of"),
         (["controller", "--set", "drones=0"], "drones: must be ≥ 1"),
         (["controller", "--set", "rates.command_hz=300"], "rates.command_hz: 300 Hz must divide"),
+        (["controller", "--set", "duration=nan"], "duration: must be a finite number (got nan)"),
+        (["controller", "--set", "groups=[]"], "groups: must have at least 1 item (got [])"),
         (
             [
                 "controller",

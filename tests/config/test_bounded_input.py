@@ -1,5 +1,6 @@
 """Hostile or careless input is refused quickly, with bounded messages that say what fits."""
 
+import math
 import time
 
 import pytest
@@ -56,6 +57,32 @@ def test_a_long_value_is_quoted_in_an_excerpt():
     assert message.startswith("start.scatter: input should be a valid number")
     quoted = message[message.index("(got ") + 5 : -1]
     assert len(quoted) <= MAX_EXCERPT and "..." in quoted
+
+
+@pytest.mark.parametrize("key", ["duration", "start.altitude", "rates.physics_hz", "seed"])
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", ".nan", ".inf"])
+def test_a_non_finite_number_is_refused(key, value):
+    got = value.lstrip(".")
+    assert refused(sets=[f"{key}={value}"]) == f"{key}: must be a finite number (got {got})"
+
+
+@pytest.mark.parametrize(
+    "key", ["swarm.speed_max", "swarm.acceleration_max", "swarm.communication.radio_range"]
+)
+def test_a_no_limit_field_takes_inf_but_not_nan(key):
+    config = load_scenario("flocking", sets=[f"{key}=inf"])
+    section, *rest = key.split(".")
+    value = getattr(config, section)
+    for part in rest:
+        value = getattr(value, part)
+    assert value == math.inf
+    assert (
+        refused(sets=[f"{key}=nan"]) == f"{key}: must be a number, or .inf for no limit (got nan)"
+    )
+
+
+def test_an_empty_group_list_is_refused():
+    assert refused(sets=["groups=[]"]) == "groups: must have at least 1 item (got [])"
 
 
 def test_a_shape_given_as_a_list_names_its_keys():

@@ -1,22 +1,35 @@
 """Base class and field helper for every configuration model.
 
 Every model forbids unknown keys and validates on assignment, so a typo in a YAML file
-or a ``--set`` override is an error that names the field, never a silent default.
+or a ``--set`` override is an error that names the field, never a silent default. Its
+numbers must be finite, except a :data:`Limit`, where ``.inf`` means no limit.
 Physical fields carry their unit in ``json_schema_extra['unit']``; ``aeroswarm show``
 prints it next to the value.
 """
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from typing import Annotated, Any
 
-from pydantic import BaseModel, ConfigDict, Field, create_model
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, create_model
 
 
 class StrictModel(BaseModel):
-    """A pydantic model that rejects unknown keys and re-validates on assignment."""
+    """A pydantic model that rejects unknown keys, NaN and ±inf, and re-validates on
+    assignment."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+
+
+def _not_nan(value: Any) -> Any:
+    if isinstance(value, float) and math.isnan(value):
+        raise ValueError("must be a number, or .inf for no limit")
+    return value
+
+
+Limit = Annotated[float, Field(allow_inf_nan=True), BeforeValidator(_not_nan)]
+"""A float field where ``.inf`` (YAML; ``inf`` in ``--set``) means no limit; NaN is refused."""
 
 
 def quantity(default: Any, unit: str, description: str, **constraints: Any) -> Any:

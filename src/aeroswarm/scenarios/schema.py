@@ -194,7 +194,9 @@ class ScenarioConfig(AssembledModel):
         None, description="wind-robustness: controllers, turbulence levels and tasks"
     )
     groups: list[GroupSpec] | None = Field(
-        None, description="mixed fleets: one entry per vehicle group (overrides the keys above)"
+        None,
+        min_length=1,
+        description="mixed fleets: one entry per vehicle group (overrides the keys above)",
     )
     recording: Recording = Field(default_factory=Recording)
     plots: bool = Field(True, description="write PNG plots into the run folder")
@@ -387,7 +389,7 @@ def _complete_scenario(version: tuple) -> type[ScenarioConfig]:
     )
     fields["groups"] = (
         list[GroupSpec.complete()] | None,
-        Field(None, description="mixed fleets: one entry per vehicle group (overrides the keys "
-              "above)"),
+        Field(None, min_length=1, description="mixed fleets: one entry per vehicle group "
+              "(overrides the keys above)"),
     )  # fmt: skip
     return assemble(ScenarioConfig, fields)

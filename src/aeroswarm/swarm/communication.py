@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from aeroswarm.config.base import StrictModel, quantity
+from aeroswarm.config.base import Limit, StrictModel, quantity
 from aeroswarm.errors import ConfigError
 from aeroswarm.swarm.neighbors import Neighbors
 
@@ -22,7 +22,7 @@ from aeroswarm.swarm.neighbors import Neighbors
 class Communication(StrictModel):
     """Range, loss and delay of the messages between agents (defaults: a perfect radio)."""
 
-    radio_range: float = quantity(math.inf, "m", "no link beyond this distance", gt=0)
+    radio_range: Limit = quantity(math.inf, "m", "no link beyond this distance", gt=0)
     packet_loss: float = quantity(0.0, "", "probability that a message is lost", ge=0, lt=1)
     delay_steps: int = quantity(0, "ticks", "age of the states heard, in swarm ticks", ge=0)
 

@@ -25,7 +25,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, Field, field_validator
 
-from aeroswarm.config.base import AssembledModel, assemble, quantity
+from aeroswarm.config.base import AssembledModel, Limit, assemble, quantity
 from aeroswarm.core.registry import Registry, one_of
 from aeroswarm.swarm.communication import Communication
 from aeroswarm.swarm.controller import SwarmController
@@ -77,8 +77,8 @@ class SwarmConfig(AssembledModel):
 
     algorithm: str = quantity("olfati-saber", "", "the flocking rule")
     dims: Literal[2, 3] = quantity(3, "", "3, or 2 to keep the agents in the horizontal plane")
-    speed_max: float = quantity(math.inf, "m/s", "speed limit of every command", gt=0)
-    acceleration_max: float = quantity(
+    speed_max: Limit = quantity(math.inf, "m/s", "speed limit of every command", gt=0)
+    acceleration_max: Limit = quantity(
         math.inf, "m/s^2", "acceleration limit of every command", gt=0
     )
     collision_radius: float = quantity(0.5, "m", "agent radius r_c for collisions and safety", gt=0)
