@@ -117,3 +117,11 @@ def test_many_problems_are_listed_up_to_a_bound():
     lines = refused(sets=[f"start.{key}=-1" for key in keys]).splitlines()
     assert len(lines) == MAX_PROBLEMS + 1
     assert lines[-1] == f"and {len(keys) - MAX_PROBLEMS} more problems"
+
+
+@pytest.mark.parametrize("key", ["vehicle", "preset"])
+@pytest.mark.parametrize("value", ["[]", "{}", "[quadcopter]"])
+def test_a_vehicle_or_preset_that_is_not_a_name_is_refused(key, value):
+    assert refused("controller", sets=[f"{key}={value}"]).startswith(
+        f"{key}: input should be a valid string (got "
+    )

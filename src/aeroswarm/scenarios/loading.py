@@ -116,7 +116,7 @@ def load_scenario(
     by_vehicle = data.pop("by_vehicle", None) or {}
     if not isinstance(by_vehicle, dict):
         raise ConfigError(f"{source}: by_vehicle must map a vehicle to its keys")
-    vehicle = user.get("vehicle", data.get("vehicle", "quadcopter"))
+    vehicle = str(user.get("vehicle", data.get("vehicle", "quadcopter")))  # validated below
     return validate(merge(merge(data, by_vehicle.get(vehicle) or {}), user))
 
 

@@ -209,7 +209,7 @@ class ScenarioConfig(AssembledModel):
     @classmethod
     def _vehicle_defaults(cls, data: Any) -> Any:
         """Fill the per-kind defaults and the preset's sections; given keys win."""
-        if not isinstance(data, dict) or data.get("vehicle", "quadcopter") not in VEHICLES:
+        if not isinstance(data, dict) or str(data.get("vehicle", "quadcopter")) not in VEHICLES:
             return data  # the field validators report it
         data = dict(data)
         kind = VEHICLES[data.get("vehicle", "quadcopter")]
@@ -220,10 +220,11 @@ class ScenarioConfig(AssembledModel):
         for section in KIND_SECTIONS:
             if isinstance(data.get(section, {}), dict) and section in defaults:
                 data[section] = merge(defaults[section], data.get(section) or {})
+        preset = data["preset"] if isinstance(data["preset"], str) else None  # else: reported
         for section in kind_sections(kind):
             given = data.get(section.name) or {}
             if isinstance(given, dict):
-                data[section.name] = {**section.defaults(data["preset"]).model_dump(), **given}
+                data[section.name] = {**section.defaults(preset).model_dump(), **given}
         return data
 
     @field_validator("scenario")
