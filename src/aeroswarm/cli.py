@@ -475,10 +475,10 @@ def replay(
     viewer.close()
 
 
-def main() -> None:
-    """Entry point of the console script."""
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the console script (``argv``: the arguments, default the command line's)."""
     try:
-        app()
+        app(args=argv, prog_name="aeroswarm")
     except BrokenPipeError:  # e.g. `aeroswarm show controller | head`
         sys.exit(0)
 
