@@ -18,8 +18,10 @@ from pydantic import BaseModel, ValidationError
 
 from aeroswarm.config.base import merge
 from aeroswarm.config.validation_errors import describe_validation_error
+from aeroswarm.config.yaml_input import load_yaml
 from aeroswarm.errors import ConfigError
 from aeroswarm.scenarios.schema import ScenarioConfig
+from aeroswarm.scenarios.types import SCENARIO_TYPES
 
 _SCENARIO_PACKAGE = "aeroswarm.config.scenarios"
 
@@ -36,7 +38,7 @@ def builtin_scenarios() -> dict[str, str]:
 
 def _read_yaml(text: str, source: str) -> dict[str, Any]:
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml(text, source)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -75,7 +77,7 @@ def parse_override(text: str) -> tuple[list[str], Any]:
     if not all(path):
         raise ConfigError(f"--set {text!r}: empty key")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
+        value = load_yaml(raw, f"--set {key.strip()}") if raw.strip() else ""
     except yaml.YAMLError:
         value = raw
     if isinstance(value, str):  # PyYAML reads "1e3" as text; a number is meant
@@ -120,12 +122,18 @@ def load_scenario(
     by_vehicle = data.pop("by_vehicle", None) or {}
     if not isinstance(by_vehicle, dict):
         raise ConfigError(f"{source}: by_vehicle must map a vehicle to its keys")
-    vehicle = user.get("vehicle", data.get("vehicle", "quadcopter"))
+    vehicle = str(user.get("vehicle", data.get("vehicle", "quadcopter")))  # validated below
     return validate(merge(merge(data, by_vehicle.get(vehicle) or {}), user))
 
 
 def validate(data: dict[str, Any]) -> ScenarioConfig:
     """The validated configuration, its vehicle groups resolved (so their errors show now)."""
+    if "scenario" not in data:
+        raise ConfigError(
+            f"scenario: required; it names the scenario type ({', '.join(SCENARIO_TYPES.names())})"
+            ": `scenario: flocking` alone is a valid file, `aeroswarm show flocking` prints "
+            "all its keys"
+        )
     try:
         config = ScenarioConfig.model_validate(data)
     except ValidationError as error:

@@ -194,7 +194,9 @@ class ScenarioConfig(AssembledModel):
         None, description="wind-robustness: controllers, turbulence levels and tasks"
     )
     groups: list[GroupSpec] | None = Field(
-        None, description="mixed fleets: one entry per vehicle group (overrides the keys above)"
+        None,
+        min_length=1,
+        description="mixed fleets: one entry per vehicle group (overrides the keys above)",
     )
     recording: Recording = Field(default_factory=Recording)
     plots: bool = Field(True, description="write PNG plots into the run folder")
@@ -207,7 +209,7 @@ class ScenarioConfig(AssembledModel):
     @classmethod
     def _vehicle_defaults(cls, data: Any) -> Any:
         """Fill the per-kind defaults and the preset's sections; given keys win."""
-        if not isinstance(data, dict) or data.get("vehicle", "quadcopter") not in VEHICLES:
+        if not isinstance(data, dict) or str(data.get("vehicle", "quadcopter")) not in VEHICLES:
             return data  # the field validators report it
         data = dict(data)
         kind = VEHICLES[data.get("vehicle", "quadcopter")]
@@ -218,10 +220,11 @@ class ScenarioConfig(AssembledModel):
         for section in KIND_SECTIONS:
             if isinstance(data.get(section, {}), dict) and section in defaults:
                 data[section] = merge(defaults[section], data.get(section) or {})
+        preset = data["preset"] if isinstance(data["preset"], str) else None  # else: reported
         for section in kind_sections(kind):
             given = data.get(section.name) or {}
             if isinstance(given, dict):
-                data[section.name] = {**section.defaults(data["preset"]).model_dump(), **given}
+                data[section.name] = {**section.defaults(preset).model_dump(), **given}
         return data
 
     @field_validator("scenario")
@@ -387,7 +390,7 @@ def _complete_scenario(version: tuple) -> type[ScenarioConfig]:
     )
     fields["groups"] = (
         list[GroupSpec.complete()] | None,
-        Field(None, description="mixed fleets: one entry per vehicle group (overrides the keys "
-              "above)"),
+        Field(None, min_length=1, description="mixed fleets: one entry per vehicle group "
+              "(overrides the keys above)"),
     )  # fmt: skip
     return assemble(ScenarioConfig, fields)
