@@ -3,7 +3,9 @@ that the suite writes nothing into the repository."""
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -77,6 +79,14 @@ def _tree_status() -> set[str] | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return {line for line in listed if not line.endswith(_INTERPRETER_LITTER)}
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Hypothesis keeps its caches in a temporary folder, not in the repository."""
+    with contextlib.suppress(ImportError):
+        from hypothesis.configuration import set_hypothesis_home_dir
+
+        set_hypothesis_home_dir(tempfile.mkdtemp(prefix="aeroswarm-hypothesis-"))
 
 
 def pytest_sessionstart(session: pytest.Session) -> None:
