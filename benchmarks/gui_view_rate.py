@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import socket
 import tempfile
 import time
 from pathlib import Path
@@ -29,14 +28,11 @@ def main() -> None:
         "--pacing", default="real time", help="real time, ×2, … as fast as possible"
     )
     args = parser.parse_args()
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    app = serve(port=port, out=Path(tempfile.mkdtemp()))
+    app = serve(port=0, out=Path(tempfile.mkdtemp()))
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=["--no-sandbox"])
         page = browser.new_page(viewport={"width": 1280, "height": 800})
-        page.goto(f"http://localhost:{port}")
+        page.goto(app.url)
         page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
         for name, value in {"drones": args.drones, "fidelity": "fast", "obstacles": False,
                             "duration": 600.0, "turbulence": "none"}.items():  # fmt: skip

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import io
 import shutil
-import socket
 import sys
 import tempfile
 import time
@@ -24,15 +23,12 @@ from aeroswarm.gui.app import serve
 
 
 def main(images: Path) -> None:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        port = probe.getsockname()[1]
-    app = serve(port=port, out=Path(tempfile.mkdtemp()))
+    app = serve(port=0, out=Path(tempfile.mkdtemp()))
     frames = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=shutil.which("chromium"), args=["--no-sandbox"])
         page = browser.new_page(viewport={"width": 1280, "height": 760})
-        page.goto(f"http://localhost:{port}")
+        page.goto(app.url)
         page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
         page.get_by_role("button", name="Start").click()
         close = page.locator(".mantine-Notification-closeButton")

@@ -407,21 +407,29 @@ def bench(
     Console().print(table)
 
 
-HostOption = Annotated[str, typer.Option("--host", help="Address to serve on.")]
-PortOption = Annotated[int, typer.Option("--port", help="Port to serve on.", min=1, max=65535)]
+HostOption = Annotated[
+    str, typer.Option("--host", help="Address to serve on (0.0.0.0: every interface).")
+]
+PortOption = Annotated[
+    int, typer.Option("--port", help="Port to serve on (0: a free one).", min=0, max=65535)
+]
 
 
-def _serve_until_interrupted(address: str, what: str) -> None:
-    console.print(f"{what}: open [bold]{address}[/] in a browser (Ctrl-C to stop)")
+def _serve_until_interrupted(url: str, host: str, what: str) -> None:
+    from aeroswarm.gui.access import is_loopback
+
+    if not is_loopback(host):
+        console.print(
+            f"[bold yellow]warning:[/] --host {host} is not a loopback address: anyone on "
+            "the network who has the token can drive this server",
+            highlight=False,
+            soft_wrap=True,
+        )
+    console.print(f"{what}: open [bold]{url}[/] in a browser (Ctrl-C to stop)", soft_wrap=True)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     with contextlib.suppress(KeyboardInterrupt):
         stop.wait()
-
-
-def _address(host: str, port: int) -> str:
-    shown = "localhost" if host in ("0.0.0.0", "127.0.0.1") else host
-    return f"http://{shown}:{port}"
 
 
 @app.command()
@@ -437,9 +445,9 @@ def gui(
 
     try:
         app_ = serve(host=host, port=port, out=out)
-    except OSError as error:
-        _fail(ConfigError(f"--port {port}: cannot serve on {host}:{port} ({error.strerror})"))
-    _serve_until_interrupted(_address(host, port), "aeroswarm gui")
+    except ConfigError as error:
+        _fail(error)
+    _serve_until_interrupted(app_.url, host, "aeroswarm gui")
     app_.close()
 
 
@@ -464,9 +472,7 @@ def replay(
         viewer = open_replay(run_dir, host=host, port=port)
     except ConfigError as error:
         _fail(error)
-    except OSError as error:
-        _fail(ConfigError(f"--port {port}: cannot serve on {host}:{port} ({error.strerror})"))
-    _serve_until_interrupted(_address(host, port), f"aeroswarm replay {run_dir}")
+    _serve_until_interrupted(viewer.url, host, f"aeroswarm replay {run_dir}")
     viewer.close()
 
 

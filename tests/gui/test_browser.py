@@ -9,9 +9,13 @@ temporary folder, never into the repository).
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import http.server
 import os
 import shutil
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -58,8 +62,48 @@ def press_slider(page, label: str, key: str, times: int) -> None:
         thumb.press(key)
 
 
+OPEN_SOCKET = """url => new Promise(done => {
+    const socket = new WebSocket(url, ["viser-v%s"]);
+    socket.onopen = () => { socket.close(); done("open"); };
+    socket.onerror = () => done("refused");
+})"""
+
+
+def test_page_opens_only_through_the_printed_address(gui, page, tmp_path):
+    import viser
+
+    bare = gui.url.split("?")[0]
+    assert page.goto(bare).status == 403
+    assert page.goto(gui.url).status == 200
+    page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
+    wait_for(lambda: len(gui.server.get_clients()) == 1)  # its websocket, by the cookie
+    script = OPEN_SOCKET % viser.__version__
+    socket_url = bare.replace("http://", "ws://")
+    assert page.evaluate(script, socket_url) == "open"
+    # Another site's page in the same browser: the cookie goes with it, its Origin does not pass.
+    (tmp_path / "evil.html").write_text("<title>another site</title>")
+    with serve_folder(tmp_path) as evil:
+        page.goto(f"{evil}/evil.html")
+        assert page.evaluate(script, socket_url) == "refused"
+        assert page.evaluate(script, gui.url.replace("http://", "ws://")) == "refused"
+
+
+@contextlib.contextmanager
+def serve_folder(folder: Path):
+    """A plain HTTP server of ``folder`` on another port of 127.0.0.1 (another origin)."""
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(folder))
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
 def test_start_steer_pause_reset_in_chromium(gui, page):
-    page.goto(f"http://localhost:{gui.port}")
+    page.goto(gui.url)
     page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
     page.get_by_label("Drones", exact=True).fill("12")
     choose(page, "Fidelity", "fast")
@@ -93,7 +137,7 @@ def test_start_steer_pause_reset_in_chromium(gui, page):
 
 
 def test_bad_input_is_shown_in_the_page(gui, page):
-    page.goto(f"http://localhost:{gui.port}")
+    page.goto(gui.url)
     page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
     page.get_by_label("Drones", exact=True).fill("0")
     page.get_by_role("button", name="Start").click()

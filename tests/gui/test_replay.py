@@ -10,10 +10,9 @@ import pytest
 from typer.testing import CliRunner
 
 from aeroswarm.cli import app
+from aeroswarm.gui.access import open_server
 from aeroswarm.gui.replay import ReplayViewer, load_run
 from aeroswarm.gui.scene import to_view
-
-from .conftest import free_port
 
 
 @pytest.fixture(scope="module")
@@ -47,9 +46,7 @@ def test_replay_of_a_folder_without_recording_is_a_clear_error(tmp_path):
 
 
 def test_viewer_moves_the_drones_to_the_chosen_sample(run_dir):
-    import viser
-
-    server = viser.ViserServer(port=free_port(), verbose=False)
+    server, _ = open_server("127.0.0.1", 0, label="test")
     recording = load_run(run_dir)
     viewer = ReplayViewer(server, recording, "test")
     try:
@@ -63,3 +60,14 @@ def test_viewer_moves_the_drones_to_the_chosen_sample(run_dir):
     finally:
         viewer.close()
         server.stop()
+
+
+def test_replay_on_a_busy_port_is_an_error_naming_the_port(run_dir):
+    from .test_access import busy_port_error
+
+    result, port = busy_port_error("replay", str(run_dir))
+    assert result.returncode == 2
+    assert result.stderr.splitlines() == [
+        f"error: --port {port}: 127.0.0.1:{port} is already in use "
+        "(choose another port, or --port 0 for a free one)"
+    ]

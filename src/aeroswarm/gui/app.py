@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from aeroswarm.errors import ConfigError
+from aeroswarm.gui.access import open_server
 from aeroswarm.gui.scene import SceneView
 from aeroswarm.gui.session import GUI_SCENARIOS, RunSession, SetupChoices, autopilot_choices
 from aeroswarm.swarm.config import RULES
@@ -41,9 +42,10 @@ PACING = {
 class GuiApp:
     """The controls, the view and the current :class:`RunSession` of one viser server."""
 
-    def __init__(self, server: Any, out: Path) -> None:
+    def __init__(self, server: Any, out: Path, url: str = "") -> None:
         self.server = server
         self.out = Path(out)
+        self.url = url  # the address to open, with the token (see gui/access.py)
         self.session: RunSession | None = None
         self.view = SceneView(server)
         self.view_updates = 0
@@ -423,9 +425,8 @@ def snapshot_positions(session: RunSession) -> np.ndarray:
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, out: Path = Path("runs")) -> GuiApp:
-    """Start the viser server and the GUI on it (returns at once; the server runs in threads)."""
-    import viser
-
-    server = viser.ViserServer(host=host, port=port, label="aeroswarm", verbose=False)
+    """Start the server (``port`` 0: a free one) and the GUI on it; returns at once (the
+    server runs in threads). Raises ConfigError for a busy port or an unusable host."""
+    server, url = open_server(host, port, label="aeroswarm")
     server.gui.configure_theme(control_width="large")
-    return GuiApp(server, out)
+    return GuiApp(server, out, url)

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from aeroswarm.errors import ConfigError
+from aeroswarm.gui.access import open_server
 from aeroswarm.gui.scene import GROUP_COLORS, SceneView
 from aeroswarm.io.recorder import Recording
 
@@ -84,8 +85,9 @@ def write_html_replay(recording: Recording, path: Path, *, title: str = "aeroswa
 class ReplayViewer:
     """A recorded run in the viser viewer: a time slider, play / pause and a speed factor."""
 
-    def __init__(self, server: Any, recording: Recording, title: str) -> None:
+    def __init__(self, server: Any, recording: Recording, title: str, url: str = "") -> None:
         self.server = server
+        self.url = url  # the address to open, with the token (see gui/access.py)
         self.recording = recording
         self.view = SceneView(server)
         positions = np.concatenate([f["position_ned"][0] for f in recording.groups.values()])
@@ -133,9 +135,8 @@ class ReplayViewer:
 
 
 def replay(run_dir: Path, host: str = "127.0.0.1", port: int = 8080) -> ReplayViewer:
-    """Open a run folder in a viser server (returns at once; the server runs in threads)."""
-    import viser
-
+    """Open a run folder in a viser server (returns at once; the server runs in threads).
+    Raises ConfigError for a folder without a recording, a busy port or an unusable host."""
     recording = load_run(run_dir)
-    server = viser.ViserServer(host=host, port=port, label="aeroswarm replay", verbose=False)
-    return ReplayViewer(server, recording, Path(run_dir).name)
+    server, url = open_server(host, port, label="aeroswarm replay")
+    return ReplayViewer(server, recording, Path(run_dir).name, url)
