@@ -154,3 +154,33 @@ def test_the_command_line(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert "2 runs" in result.stdout
+
+
+def test_sweep_plots_draw_categories_in_order_with_units_and_no_parameter_as_a_metric():
+    from aeroswarm.sweep.plots import sweep_figures
+
+    grid = {"preset": ["swarmlab", "crazyflie"], "swarm.olfati_saber.distance": [9.0, 5.0, 7.0],
+            "drones": [10, 20]}  # fmt: skip
+    spec = SweepSpec(scenario="flocking", grid=grid)
+    rows = [
+        {"status": "ok", "preset": preset, "swarm.olfati_saber.distance": distance,
+         "drones": drones, "groups.quadcopters.drones": drones,
+         "final_metrics.min_distance_m": distance * (0.5 + 0.01 * drones) + (preset == "crazyflie")}
+        for preset in grid["preset"] for distance in grid["swarm.olfati_saber.distance"]
+        for drones in grid["drones"]
+    ]  # fmt: skip
+    figures = dict(sweep_figures(spec, rows))
+    assert list(figures) == ["preset", "swarm.olfati_saber.distance", "drones"]
+
+    def titles(parameter):
+        return [axis.get_title() for axis in figures[parameter].axes if axis.get_visible()]
+
+    preset = figures["preset"].axes[0]
+    assert [label.get_text() for label in preset.get_xticklabels()] == ["swarmlab", "crazyflie"]
+    assert all(line.get_linestyle() == "None" for line in preset.get_lines())  # points, no line
+    distance = figures["swarm.olfati_saber.distance"].axes[0]
+    assert distance.get_xlabel() == "swarm.olfati_saber.distance [m]"
+    assert list(distance.get_lines()[0].get_xdata()) == [5.0, 7.0, 9.0]
+    assert figures["drones"].axes[0].get_xlabel() == "drones"
+    for parameter in figures:  # groups.quadcopters.drones is the parameter drones again
+        assert titles(parameter) == ["final_metrics.min_distance_m"]

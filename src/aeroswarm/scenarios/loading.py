@@ -143,12 +143,28 @@ def annotated_yaml(config: ScenarioConfig) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _unit(field: Any) -> str | None:
+    extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+    return extra.get("unit")
+
+
+def key_unit(config: BaseModel, key: str) -> str | None:
+    """The unit of a configuration key (``swarm.olfati_saber.distance`` → ``m``); None for
+    a key without one (``preset``, a count) or not in ``config``."""
+    *sections, name = key.split(".")
+    model: Any = config
+    for part in sections:
+        model = getattr(model, part, None)
+    field = type(model).model_fields.get(name) if isinstance(model, BaseModel) else None
+    unit = _unit(field) if field is not None else None
+    return unit if unit and unit != "-" else None
+
+
 def _annotate(model: BaseModel, indent: int, lines: list[str]) -> None:
     pad = "  " * indent
     for name, field in type(model).model_fields.items():
         value = getattr(model, name)
-        extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
-        unit = extra.get("unit")
+        unit = _unit(field)
         note = " ".join(
             part
             for part in (f"[{unit}]" if unit and unit != "-" else "", field.description or "")
