@@ -57,11 +57,12 @@ def run(
 ) -> None:
     """Run a scenario and write its run folder (config, recording, summary, plots)."""
     from aeroswarm.scenarios.loading import load_scenario
-    from aeroswarm.scenarios.run_folder import plan_run, run_to_folder
+    from aeroswarm.scenarios.run_folder import create_folder, plan_run, run_to_folder
 
     try:
         config = load_scenario(scenario, sets=sets)
         planned = plan_run(config, name=_scenario_name(scenario), out=out)
+        create_folder(planned.folder)  # an --out that cannot be written fails here
     except ConfigError as error:
         _fail(error)
     stop = _stop_on_signals()
@@ -239,7 +240,7 @@ def _grid_values(text: str) -> tuple[str, list]:
 
 
 def _sample_range(text: str) -> tuple[str, dict]:
-    """``key=low:high`` or ``key=low:high:log`` → (key, range)."""
+    """``key=low:high``, ``key=low:high:log`` or ``key=low:high:int`` → (key, range)."""
     key, _, raw = text.partition("=")
     parts = raw.split(":")
     if not key or len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] not in ("log", "int")):
@@ -272,7 +273,12 @@ def _sweep_spec(scenario: str, grid, sample, samples, seeds, sets, keep_runs):
             data = dict(loaded["sweep"])
     data.setdefault("scenario", scenario)
     data["sets"] = [*data.get("sets", []), *(sets or [])]
-    data["grid"] = {**data.get("grid", {}), **dict(_grid_values(g) for g in grid or [])}
+    given = [_grid_values(g) for g in grid or []]
+    keys = [key for key, _ in given]
+    for key in keys:
+        if keys.count(key) > 1:
+            raise ConfigError(f"--grid {key}: given twice; list all its values in one --grid")
+    data["grid"] = {**data.get("grid", {}), **dict(given)}
     data["sample"] = {**data.get("sample", {}), **dict(_sample_range(s) for s in sample or [])}
     for key, value in (("samples", samples), ("seeds", seeds), ("keep_runs", keep_runs)):
         if value is not None:
@@ -299,7 +305,10 @@ def sweep(
     sample: Annotated[
         list[str] | None,
         typer.Option(
-            "--sample", metavar="KEY=LOW:HIGH[:log]", help="A range drawn --samples times."
+            "--sample",
+            metavar="KEY=LOW:HIGH[:log|:int]",
+            help="A range drawn --samples times: uniformly (LOW:HIGH), log-uniformly "
+            "(LOW:HIGH:log, both > 0) or as integers (LOW:HIGH:int).",
         ),
     ] = None,
     samples: Annotated[
@@ -320,11 +329,12 @@ def sweep(
     """Run a scenario over a grid of parameters and seeds; one table of results."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from aeroswarm.sweep import run_sweep
+    from aeroswarm.sweep import prepare_sweep, run_sweep
     from aeroswarm.sweep.plots import sweep_plots
 
     try:
         spec = _sweep_spec(scenario, grid, sample, samples, seeds, sets, keep_runs)
+        prepare_sweep(spec, out, backend=backend)
     except ConfigError as error:
         _fail(error)
     stop = _stop_on_signals()

@@ -150,6 +150,18 @@ def test_out_folder_that_is_not_empty_is_refused(tmp_path):
     assert (tmp_path / "taken" / "keep.txt").read_text() == "mine"
 
 
+@pytest.mark.parametrize("out", ["/proc/aeroswarm-run", "/sys/aeroswarm-run", "a_file/sub"])
+def test_an_out_folder_that_cannot_be_created_exits_2_before_the_run(tmp_path, out):
+    (tmp_path / "a_file").write_text("mine\n")
+    result = aeroswarm("run", "controller", "--set", "duration=60", "--out", out, cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.startswith(f"error: --out {out}: cannot create this folder (")
+    assert result.stderr.count("\n") == 1, result.stderr  # one line, no progress bar
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+    assert (tmp_path / "a_file").read_text() == "mine\n"
+    assert not Path(out).is_absolute() or not Path(out).exists()
+
+
 def test_run_a_fixed_wing_controller(tmp_path):
     result = aeroswarm(
         "run",

@@ -1,9 +1,11 @@
 """Sweeps: identical tables on both backends, failures recorded, resume, the command line."""
 
 import csv
+import os
 import subprocess
 import sys
 import threading
+from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
@@ -154,6 +156,76 @@ def test_the_command_line(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert "2 runs" in result.stdout
+
+
+def _sweep_command(out, *args):
+    return [sys.executable, "-m", "aeroswarm", "sweep", "controller", "--out", str(out), *args]
+
+
+def test_repeated_points_and_unusable_out_folders_are_refused(tmp_path):
+    a_file = tmp_path / "a_file"
+    a_file.write_text("mine\n")
+    other = tmp_path / "other_run"
+    other.mkdir()
+    (other / "summary.json").write_text("{}\n")
+    earlier = tmp_path / "earlier"
+    run_sweep(SweepSpec(scenario="controller", sets=["duration=0.2"]), earlier, workers=1)
+    cases = {
+        "draws": (tmp_path / "d", "--sample", "drones=1:2:int", "--samples", "5"),
+        "both": (
+            tmp_path / "g",
+            "--grid",
+            "drones=1,2",
+            "--sample",
+            "drones=1:3",
+            "--samples",
+            "2",
+        ),
+        "grid twice": (tmp_path / "t", "--grid", "drones=1,2", "--grid", "drones=3"),
+        "a run folder": (other, "--set", "duration=0.2"),
+        "a file": (a_file, "--set", "duration=0.2"),
+        "another sweep": (earlier, "--set", "duration=0.3"),
+        "under a file": (a_file / "sub", "--set", "duration=0.2"),
+        "/proc": (Path("/proc/aeroswarm-sweep"), "--set", "duration=0.2"),
+        "/sys": (Path("/sys/aeroswarm-sweep"), "--set", "duration=0.2"),
+    }
+    expected = {
+        "draws": "--samples 5: two draws give the same point (drones=",
+        "both": "--sample drones: also a --grid key",
+        "grid twice": "--grid drones: given twice",
+        "a run folder": f"--out {other}: is not empty and holds no sweep",
+        "a file": f"--out {a_file}: is a file, not a folder",
+        "another sweep": f"--out {earlier}: holds a different sweep",
+        "under a file": f"--out {a_file / 'sub'}: cannot create this folder (Not a directory)",
+        "/proc": "--out /proc/aeroswarm-sweep: cannot create this folder",
+        "/sys": "--out /sys/aeroswarm-sweep: cannot create this folder",
+    }
+    before = {path.name: sorted(p.name for p in path.iterdir()) for path in (other, earlier)}
+    for case, (out, *args) in cases.items():
+        result = subprocess.run(
+            _sweep_command(out, *args), capture_output=True, text=True, timeout=600
+        )
+        assert result.returncode == 2, (case, result.stderr)
+        assert result.stderr.startswith(f"error: {expected[case]}"), (case, result.stderr)
+        assert result.stderr.count("\n") == 1, (case, result.stderr)
+    assert a_file.read_text() == "mine\n"
+    assert before == {
+        path.name: sorted(p.name for p in path.iterdir()) for path in (other, earlier)
+    }
+    assert not any((tmp_path / name).exists() for name in ("d", "g", "t"))
+    assert not Path("/proc/aeroswarm-sweep").exists() and not Path("/sys/aeroswarm-sweep").exists()
+
+
+def test_sweep_help_documents_every_sample_form():
+    result = subprocess.run(
+        [sys.executable, "-m", "aeroswarm", "sweep", "--help"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    assert "KEY=LOW:HIGH[:log|:int]" in result.stdout
+    assert "LOW:HIGH:log" in result.stdout and "LOW:HIGH:int" in result.stdout
 
 
 def test_sweep_plots_draw_categories_in_order_with_units_and_no_parameter_as_a_metric():

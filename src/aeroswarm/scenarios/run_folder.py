@@ -63,6 +63,15 @@ def prepare_folder(out: Path | None, name: str) -> Path:
     return out
 
 
+def create_folder(folder: Path) -> None:
+    """Create ``folder`` and its parents, or raise a ConfigError naming ``--out`` (a path
+    under ``/proc``, ``/sys`` or a regular file, a read-only disk)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ConfigError(f"--out {folder}: cannot create this folder ({error.strerror})") from None
+
+
 def _clean(value: Any) -> Any:
     """JSON-safe copy: NaN and infinity become null."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -154,7 +163,7 @@ def run_to_folder(
 def open_run_folder(planned: PlannedRun) -> None:
     """Create the folder, write ``config.yaml`` and record into ``recording.h5`` from now on."""
     config, sim, folder = planned.config, planned.sim, planned.folder
-    folder.mkdir(parents=True, exist_ok=True)
+    create_folder(folder)
     (folder / "config.yaml").write_text(dump_yaml(config))
     sim.attach_recorder(recorder(sim, config, folder / "recording.h5"))
 

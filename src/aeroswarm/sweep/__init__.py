@@ -7,7 +7,7 @@ From Python::
     rows = run_sweep(spec, "runs/my-sweep", backend="local")   # or backend="ray"
 """
 
-from aeroswarm.sweep.runner import run_sweep
+from aeroswarm.sweep.runner import prepare_sweep, run_sweep
 from aeroswarm.sweep.spec import SampleRange, SweepSpec
 
-__all__ = ["SampleRange", "SweepSpec", "run_sweep"]
+__all__ = ["SampleRange", "SweepSpec", "prepare_sweep", "run_sweep"]

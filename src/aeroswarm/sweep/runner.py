@@ -150,15 +150,24 @@ def _warm_up(spec: SweepSpec) -> None:
 
 
 def _check_spec(spec: SweepSpec, folder: Path) -> None:
-    """A folder holds one sweep: refuse to mix another one into it."""
+    """A folder holds one sweep: ``--out`` must be new, empty or an earlier run of the same
+    sweep (which then resumes); anything else is refused before any run starts."""
+    from aeroswarm.scenarios.run_folder import create_folder
+
     path = folder / "sweep.yaml"
-    text = yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
-    if path.exists():
+    if folder.is_dir() and path.is_file():
         if yaml.safe_load(path.read_text()) != spec.model_dump(mode="json"):
             raise ConfigError(f"--out {folder}: holds a different sweep (see its sweep.yaml)")
         return
-    folder.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
+    if folder.exists() and not folder.is_dir():
+        raise ConfigError(f"--out {folder}: is a file, not a folder; choose a new or empty one")
+    if folder.is_dir() and any(folder.iterdir()):
+        raise ConfigError(
+            f"--out {folder}: is not empty and holds no sweep (no sweep.yaml); "
+            "choose a new or empty folder"
+        )
+    create_folder(folder)
+    path.write_text(yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False))
 
 
 def _validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
@@ -176,6 +185,37 @@ def _validate(spec: SweepSpec, runs: list[RunSpec]) -> None:
         raise ConfigError(errors.pop())
 
 
+def prepare_sweep(spec: SweepSpec, out: str | Path, *, backend: str = "local") -> list[RunSpec]:
+    """Check the sweep and its folder, and create the folder (``sweep.yaml``); returns the
+    runs. Raises ConfigError on bad input, before any run starts."""
+    if backend not in ("local", "ray"):
+        raise ConfigError(f"--backend: must be local or ray (got {backend!r})")
+    runs = spec.runs()
+    if not runs:
+        raise ConfigError("grid: the sweep has no runs (give --grid values or --samples)")
+    _distinct(spec, runs)
+    _validate(spec, runs)
+    _check_spec(spec, Path(out))
+    return runs
+
+
+def _distinct(spec: SweepSpec, runs: list[RunSpec]) -> None:
+    """Refuse a sweep that would run one point twice under one run id: a key both in the
+    grid and sampled, or integer draws that repeat (grid values are distinct already)."""
+    both = [key for key in spec.sample if key in spec.grid]
+    if both:
+        raise ConfigError(f"--sample {both[0]}: also a --grid key; sweep a key one way")
+    seen: set[str] = set()
+    for run in runs:
+        if run.run_id in seen:
+            point = ", ".join(f"{key}={value}" for key, value in run.parameters.items())
+            raise ConfigError(
+                f"--samples {spec.samples}: two draws give the same point ({point}); "
+                "ask for fewer samples or a wider --sample range"
+            )
+        seen.add(run.run_id)
+
+
 def run_sweep(
     spec: SweepSpec,
     out: str | Path,
@@ -187,14 +227,8 @@ def run_sweep(
     stop: threading.Event | None = None,
 ) -> list[dict[str, Any]]:
     """Run every missing run of ``spec`` into ``out``; returns the rows in run order."""
-    if backend not in ("local", "ray"):
-        raise ConfigError(f"--backend: must be local or ray (got {backend!r})")
     folder = Path(out)
-    runs = spec.runs()
-    if not runs:
-        raise ConfigError("grid: the sweep has no runs (give --grid values or --samples)")
-    _validate(spec, runs)
-    _check_spec(spec, folder)
+    runs = prepare_sweep(spec, folder, backend=backend)
     journal = folder / "runs.jsonl"
     done = {row["run_id"] for row in read_journal(journal)}
     pending = [run for run in runs if run.run_id not in done]
