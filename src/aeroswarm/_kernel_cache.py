@@ -5,13 +5,22 @@ calls (in another module) changes, so after editing, say, the autopilot, the fus
 quadcopter kernel would silently stay stale. Keying the cache folder on the hash of
 every source file makes any edit recompile, and a new version never meets an old
 cache. ``NUMBA_CACHE_DIR``, when set, is respected.
+
+The folders of other versions are deleted once unused for :data:`STALE_AFTER_S` (a
+day: two checkouts used in turn keep theirs); a cache file that fails to load is
+deleted and its kernel compiled again (``core.kernel.SelfHealingCache``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import shutil
+import time
 from pathlib import Path
+
+STALE_AFTER_S = 86400.0
 
 
 def source_hash(package_dir: Path) -> str:
@@ -31,3 +40,15 @@ def configure_kernel_cache() -> None:
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "aeroswarm"
     folder = base / f"kernels-{source_hash(Path(__file__).parent)}"
     numba.config.CACHE_DIR = str(folder)
+    prune_stale_caches(folder)
+
+
+def prune_stale_caches(current: Path) -> None:
+    """Mark ``current`` as used now and delete its siblings unused for a day."""
+    with contextlib.suppress(OSError):
+        current.mkdir(parents=True, exist_ok=True)
+        os.utime(current)
+    for folder in current.parent.glob("kernels-*"):
+        with contextlib.suppress(OSError):
+            if folder != current and time.time() - folder.stat().st_mtime > STALE_AFTER_S:
+                shutil.rmtree(folder, ignore_errors=True)

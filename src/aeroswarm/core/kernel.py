@@ -41,15 +41,91 @@ from __future__ import annotations
 import functools
 import hashlib
 import inspect
+import logging
 import re
+import time
 import types
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from numba import njit
+from numba.core import event
+from numba.core.caching import FunctionCache
 
-kernel = functools.partial(njit, cache=True, error_model="numpy", nogil=True)
+from aeroswarm._kernel_cache import configure_kernel_cache
+
+configure_kernel_cache()  # before the first kernel: every kernel is made by `kernel` below
+
+_log = logging.getLogger("aeroswarm")
+
+
+class SelfHealingCache(FunctionCache):
+    """Numba's on-disk cache of a kernel, which deletes a file it cannot load (truncated,
+    garbage, written by a crashed process) so that the kernel is compiled and cached anew."""
+
+    def load_overload(self, sig, target_context):
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception as error:
+            for path in Path(self.cache_path).glob(f"{self._impl.filename_base}.*"):
+                path.unlink(missing_ok=True)
+            _log.warning(
+                "aeroswarm: the kernel cache of %s could not be loaded (%s: %s); "
+                "deleted it, compiling the kernel again",
+                self._py_func.__qualname__, type(error).__name__, error,
+            )  # fmt: skip
+            return None
+
+
+class CompileWatch(event.Listener):
+    """``with CompileWatch() as watch:`` counts the seconds Numba spends compiling
+    kernels (``watch.seconds``; loading one from the cache is not compiling) and calls
+    ``on_change(True)`` when a compilation starts, ``on_change(False)`` when it ends."""
+
+    def __init__(self, on_change: Callable[[bool], None] | None = None) -> None:
+        self.seconds = 0.0
+        self._on_change = on_change
+        self._depth = 0  # a kernel compiles the kernels it calls inside its own compilation
+        self._started = 0.0
+
+    @property
+    def compiling(self) -> bool:
+        """Whether Numba is compiling a kernel now."""
+        return self._depth > 0
+
+    def on_start(self, event: event.Event) -> None:
+        self._depth += 1
+        if self._depth == 1:
+            self._started = time.perf_counter()
+            if self._on_change is not None:
+                self._on_change(True)
+
+    def on_end(self, event: event.Event) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self.seconds += time.perf_counter() - self._started
+            if self._on_change is not None:
+                self._on_change(False)
+
+    def __enter__(self) -> CompileWatch:
+        event.register("numba:compile", self)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        event.unregister("numba:compile", self)
+
+
+def kernel(function: Callable | None = None, **options: Any) -> Any:
+    """``numba.njit`` with on-disk caching (a :class:`SelfHealingCache`), NumPy's error
+    model and the GIL released; ``@kernel`` or ``@kernel(inline="always", …)``."""
+    if function is None:
+        return functools.partial(kernel, **options)
+    options = {"error_model": "numpy", "nogil": True, **options}
+    dispatcher = njit(**options)(function)
+    dispatcher._cache = SelfHealingCache(dispatcher.py_func)  # what cache=True installs
+    return dispatcher
+
 
 PARALLEL_FROM_HEAVY = 64
 """Items per call from which a loop of microsecond items (6-DOF ticks) runs in parallel."""
