@@ -3,11 +3,14 @@
 The vehicle kernels write the status arrays in place; the simulation turns every
 change into a :class:`StatusEvent` after each tick. A crashed or diverged drone is
 frozen at its last finite state and skipped by every later stage, so a NaN never
-reaches its neighbours.
+reaches its neighbours. A state beyond :data:`MAX_DISTANCE_M` from the origin or
+faster than :data:`MAX_SPEED_M_S` is a numerical blow-up too (a drone of a microgram,
+a step far too long): diverged as well, so nothing absurd is recorded.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from enum import IntEnum
 from typing import NamedTuple
@@ -36,6 +39,15 @@ class Cause(IntEnum):
     LIFTOFF = 4  # value: unused
     COMMANDED = 5  # set from Python (e.g. disarmed by the user)
     BUILDING_IMPACT = 6  # value: index of the building
+    TOO_FAR = 7  # value: distance from the origin [m]
+    TOO_FAST = 8  # value: speed [m/s]
+
+
+MAX_DISTANCE_M = 1e6
+"""A drone farther than this from the origin [m] has diverged."""
+
+MAX_SPEED_M_S = 1e4
+"""A drone faster than this [m/s] has diverged."""
 
 
 CAUSE_TEXT = {
@@ -46,6 +58,10 @@ CAUSE_TEXT = {
     Cause.LIFTOFF: "lifted off",
     Cause.COMMANDED: "set by the user",
     Cause.BUILDING_IMPACT: "hit building {value:.0f}",
+    Cause.TOO_FAR: f"flew {{value:.3g}} m from the origin (more than {MAX_DISTANCE_M:.0e} m): "
+    "numerical blow-up; drone stopped at its last state within bounds",
+    Cause.TOO_FAST: f"reached {{value:.3g}} m/s (more than {MAX_SPEED_M_S:.0e} m/s): "
+    "numerical blow-up; drone stopped at its last state within bounds",
 }
 
 
@@ -119,16 +135,40 @@ _TOUCHDOWN = int(Cause.TOUCHDOWN)
 _GROUND_IMPACT = int(Cause.GROUND_IMPACT)
 _NON_FINITE = int(Cause.NON_FINITE_STATE)
 _LIFTOFF = int(Cause.LIFTOFF)
+_NONE = int(Cause.NONE)
+_TOO_FAR = int(Cause.TOO_FAR)
+_TOO_FAST = int(Cause.TOO_FAST)
+_MAX_DISTANCE_SQ = MAX_DISTANCE_M**2
+_MAX_SPEED_SQ = MAX_SPEED_M_S**2
 
 
 @kernel(inline="always")
-def mark_diverged(i, status_code, status_time, status_cause, status_value, time) -> None:
-    """Drone ``i``'s state became NaN or infinite at ``time`` [s] (the caller restored
-    its last finite one): it is diverged and frozen from now on."""
+def divergence(distance_sq: float, speed_sq: float, total: float) -> int:
+    """The Cause of a diverged state, ``NONE`` for a sound one, from its squared distance
+    from the origin [m²], its squared speed [m²/s²] and the sum of all its entries (NaN
+    or infinite when one is)."""
+    if distance_sq <= _MAX_DISTANCE_SQ and speed_sq <= _MAX_SPEED_SQ and math.isfinite(total):
+        return _NONE
+    if not math.isfinite(distance_sq + speed_sq + total):
+        return _NON_FINITE
+    return _TOO_FAR if distance_sq > _MAX_DISTANCE_SQ else _TOO_FAST
+
+
+@kernel(inline="always")
+def mark_diverged(
+    i, status_code, status_time, status_cause, status_value, time, cause, distance_sq, speed_sq
+) -> None:
+    """Drone ``i``'s state diverged at ``time`` [s] for ``cause`` (the caller restored its
+    last sound one): it is diverged and frozen from now on."""
     status_code[i] = _DIVERGED
     status_time[i] = time
-    status_cause[i] = _NON_FINITE
-    status_value[i] = 0.0
+    status_cause[i] = cause
+    if cause == _TOO_FAR:
+        status_value[i] = math.sqrt(distance_sq)
+    elif cause == _TOO_FAST:
+        status_value[i] = math.sqrt(speed_sq)
+    else:
+        status_value[i] = 0.0
 
 
 @kernel(inline="always")

@@ -24,7 +24,14 @@ from numba import prange
 from aeroswarm.config.base import StrictModel, quantity
 from aeroswarm.config.sections import Section
 from aeroswarm.core.kernel import PARALLEL_FROM_LIGHT, drone_loop, kernel
-from aeroswarm.core.status import Status, StatusArrays, lift_off, mark_diverged, touch_ground
+from aeroswarm.core.status import (
+    Status,
+    StatusArrays,
+    divergence,
+    lift_off,
+    mark_diverged,
+    touch_ground,
+)
 from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles.adapters import HoverAdapter
 from aeroswarm.vehicles.commands import ACCELERATION, POSITION, VELOCITY, CommandMode
@@ -135,9 +142,14 @@ def _advance_agent(
         for j in range(3):
             p[j] += v[j] * dt
         time = (first_step + k + 1) * dt
-        if not math.isfinite(p[0] + p[1] + p[2] + v[0] + v[1] + v[2]):
+        p_sq = p[0] * p[0] + p[1] * p[1] + p[2] * p[2]
+        v_sq = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+        cause = divergence(p_sq, v_sq, 0.0)
+        if cause != 0:
             p[0], p[1], p[2], v[0], v[1], v[2] = p0, p1, p2, v0, v1, v2
-            mark_diverged(i, status_code, status_time, status_cause, status_value, time)
+            mark_diverged(
+                i, status_code, status_time, status_cause, status_value, time, cause, p_sq, v_sq
+            )
             return 1
         if p[2] >= 0.0:
             impact = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from aeroswarm.core.kernel import kernel
-from aeroswarm.core.status import mark_diverged
+from aeroswarm.core.status import divergence, mark_diverged
 
 POSITION = 0
 VELOCITY = 3
@@ -102,19 +102,17 @@ def normalize_quaternion(x: np.ndarray, offset: int) -> None:
 
 
 @kernel(inline="always")
-def all_finite(x: np.ndarray) -> bool:
-    """True when no entry of ``x`` is NaN or infinite."""
+def stop_if_diverged(x, x_previous, i, status_code, status_time, status_cause, status_value, time):
+    """A non-finite or absurd state (``core.status.divergence``): restore the last sound
+    one, mark the drone diverged. True if so."""
     total = 0.0
     for k in range(x.shape[0]):
         total += x[k]
-    return math.isfinite(total)
-
-
-@kernel(inline="always")
-def stop_if_diverged(x, x_previous, i, status_code, status_time, status_cause, status_value, time):
-    """A non-finite state: restore the last finite one, mark the drone diverged. True if so."""
-    if all_finite(x):
+    p2 = x[POSITION] ** 2 + x[POSITION + 1] ** 2 + x[POSITION + 2] ** 2
+    v2 = x[VELOCITY] ** 2 + x[VELOCITY + 1] ** 2 + x[VELOCITY + 2] ** 2
+    cause = divergence(p2, v2, total)
+    if cause == 0:
         return False
     x[:] = x_previous
-    mark_diverged(i, status_code, status_time, status_cause, status_value, time)
+    mark_diverged(i, status_code, status_time, status_cause, status_value, time, cause, p2, v2)
     return True
