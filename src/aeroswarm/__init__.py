@@ -6,18 +6,37 @@ Quick start::
     sim = Simulation.from_scenario("controller", drones=10)
     sim.run()
     print(sim.group.position_ned)
+
+The names below are imported on first use, so that ``aeroswarm`` on the command line
+starts (and answers Ctrl-C) before Numba and the scenarios are loaded.
 """
 
 from __future__ import annotations
 
-from aeroswarm._kernel_cache import configure_kernel_cache
+import importlib
+from typing import TYPE_CHECKING, Any
 
-configure_kernel_cache()  # before any kernel module is imported
+from aeroswarm.errors import ConfigError
+from aeroswarm.version import __version__
 
-from aeroswarm.core.views import Drone, Swarm  # noqa: E402
-from aeroswarm.errors import ConfigError  # noqa: E402
-from aeroswarm.scenarios.loading import load_scenario  # noqa: E402
-from aeroswarm.scenarios.simulation import Simulation  # noqa: E402
-from aeroswarm.version import __version__  # noqa: E402
+if TYPE_CHECKING:
+    from aeroswarm.core.views import Drone, Swarm
+    from aeroswarm.scenarios.loading import load_scenario
+    from aeroswarm.scenarios.simulation import Simulation
+
+_LAZY = {
+    "Drone": "aeroswarm.core.views",
+    "Swarm": "aeroswarm.core.views",
+    "load_scenario": "aeroswarm.scenarios.loading",
+    "Simulation": "aeroswarm.scenarios.simulation",
+}
 
 __all__ = ["ConfigError", "Drone", "Simulation", "Swarm", "__version__", "load_scenario"]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module 'aeroswarm' has no attribute {name!r}")
+    value = getattr(importlib.import_module(_LAZY[name]), name)
+    globals()[name] = value
+    return value

@@ -7,6 +7,7 @@ Bad input (an unknown scenario or key, a value out of range) prints one line
 from __future__ import annotations
 
 import contextlib
+import gc
 import json
 import signal
 import sys
@@ -55,30 +56,46 @@ def run(
     out: Annotated[Path | None, typer.Option("--out", "-o", help="Run folder to write.")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:
-    """Run a scenario and write its run folder (config, recording, summary, plots)."""
-    from aeroswarm.scenarios.loading import load_scenario
-    from aeroswarm.scenarios.run_folder import plan_run, run_to_folder
+    """Run a scenario and write its run folder (config, recording, summary, plots).
 
+    Ctrl-C or SIGTERM ends the run within a second or two, with what was simulated
+    (``"interrupted": true`` in the summary, no plots) and exit code 130 or 143.
+    """
+    from aeroswarm.cli_run import (
+        RunSignals,
+        close_interrupted,
+        interrupted_line,
+        run_with_progress,
+    )
+
+    signals = RunSignals()
+    planned = None
     try:
+        from aeroswarm.scenarios.loading import load_scenario
+        from aeroswarm.scenarios.run_folder import LARGE_RECORDING_BYTES, plan_run
+
         config = load_scenario(scenario, sets=sets)
         planned = plan_run(config, name=_scenario_name(scenario), out=out)
+        if planned.recording_bytes > LARGE_RECORDING_BYTES:
+            console.print(
+                f"warning: the recording will take {planned.recording_bytes / 1e9:.3g} GB "
+                "(rates.record_hz and recording.drones record less)",
+                soft_wrap=True,
+            )
+        signals.sim = planned.sim
+        result = run_with_progress(planned, signals, console, quiet=quiet)
+        if not quiet:
+            _print_result(result)
+        else:
+            typer.echo(str(result.folder))
     except ConfigError as error:
         _fail(error)
-    stop = _stop_on_signals()
-    try:
-        result = run_to_folder(planned, stop=stop) if quiet else _run_with_progress(planned, stop)
-    except ConfigError as error:
-        _fail(error)
-    if not quiet:
-        _print_result(result)
-    else:
-        typer.echo(str(result.folder))
+    except KeyboardInterrupt:
+        console.print(close_interrupted(planned), soft_wrap=True)
+        raise typer.Exit(signals.exit_code) from None
     if result.summary["interrupted"]:
-        console.print(
-            f"interrupted at t = {result.summary['sim_time_s']:.2f} s; "
-            f"what was simulated is in {result.folder}"
-        )
-        raise typer.Exit(130)
+        console.print(interrupted_line(result), soft_wrap=True)
+        raise typer.Exit(signals.exit_code)
 
 
 def _stop_on_signals() -> threading.Event:
@@ -97,31 +114,6 @@ def _stop_on_signals() -> threading.Event:
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
     return stop
-
-
-def _run_with_progress(planned, stop: threading.Event):
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-
-    from aeroswarm.scenarios.run_folder import run_to_folder
-
-    config = planned.config
-
-    columns = (
-        TextColumn("[bold]{task.description}"),
-        BarColumn(),
-        TextColumn("t = {task.completed:7.2f} / {task.total:.2f} s"),
-        TextColumn("{task.fields[rtf]}"),
-        TimeElapsedColumn(),
-    )
-    with Progress(*columns, console=console, transient=False) as progress:
-        count = planned.sim.drones  # every group, mixed fleets included
-        drones = f"{count} drone{'s' * (count > 1)}"
-        task = progress.add_task(f"{planned.name} ({drones})", total=config.duration, rtf="")
-
-        def report(sim) -> None:
-            progress.update(task, completed=sim.time, rtf=f"{sim.real_time_factor:8.1f}× real time")
-
-        return run_to_folder(planned, progress=report, stop=stop)
 
 
 def _print_result(result) -> None:
@@ -476,6 +468,8 @@ def main() -> None:
         app()
     except BrokenPipeError:  # e.g. `aeroswarm show controller | head`
         sys.exit(0)
+    finally:  # the collections at exit would walk Numba's objects for a second or two
+        gc.freeze()
 
 
 if __name__ == "__main__":

@@ -143,7 +143,7 @@ CASES: dict[str, tuple[str, ...]] = {
 }
 """Case name → scenario and ``--set`` keys (each run also gets ``plots=false``)."""
 
-VOLATILE = {"wall_time_s", "real_time_factor", "aeroswarm_version"}  # differ from run to run
+VOLATILE = {"wall_time_s", "real_time_factor", "compile_s", "aeroswarm_version"}  # vary by run
 
 
 def _strip(value):

@@ -26,6 +26,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from aeroswarm.core.clock import Clock
+from aeroswarm.core.kernel import CompileWatch
 from aeroswarm.core.rng import RandomStreams
 from aeroswarm.core.status import Status, StatusEvent, status_events
 from aeroswarm.core.views import Swarm
@@ -65,8 +66,10 @@ class Simulation:
         self.step_index = 0
         self.events: list[StatusEvent] = []
         self.recorder: Any = None
-        self.wall_time_s = 0.0
+        self.wall_time_s = 0.0  # simulating, compilation excluded
+        self.compile_s = 0.0  # compiling kernels during run() (the first run only)
         self.interrupted = False
+        self.running = False  # inside run()
         self.static: dict[str, np.ndarray] = {}  # scenario geometry for the recording
         self._status_touched = False
         self._stop_requested = False
@@ -179,22 +182,31 @@ class Simulation:
                 raise ValueError("run(seconds) needs a duration when the simulation has none")
             seconds = self.duration - self.time
         target = self.step_index + self.clock.steps(seconds)
-        started = wall_clock.perf_counter()
-        last_report = started
+        started = last_report = wall_clock.perf_counter()
+        wall_before, compile_before = self.wall_time_s, self.compile_s
+        compiling = CompileWatch()
+
+        def account(now: float) -> None:
+            self.compile_s = compile_before + compiling.seconds
+            self.wall_time_s = wall_before + now - started - compiling.seconds
+
+        self.running = True
         try:
-            while self.step_index < target and not self._stop_requested:
-                if stop is not None and stop.is_set():
-                    self.interrupted = True
-                    break
-                self.step(target - self.step_index)
-                if progress is not None:
-                    now = wall_clock.perf_counter()
-                    if now - last_report >= progress_interval_s:
-                        self.wall_time_s += now - started
-                        started = last_report = now
-                        progress(self)
+            with compiling:
+                while self.step_index < target and not self._stop_requested:
+                    if stop is not None and stop.is_set():
+                        self.interrupted = True
+                        break
+                    self.step(target - self.step_index)
+                    if progress is not None:
+                        now = wall_clock.perf_counter()
+                        if now - last_report >= progress_interval_s:
+                            account(now)
+                            last_report = now
+                            progress(self)
         finally:
-            self.wall_time_s += wall_clock.perf_counter() - started
+            self.running = False
+            account(wall_clock.perf_counter())
             if self.recorder is not None:
                 self.recorder.sample_if_due(self)
         if progress is not None:

@@ -148,6 +148,28 @@ class _HDF5Sink:
         self.file.close()
 
 
+def _recorded_drones(sim: Simulation, drones: int | Literal["all"]) -> dict[str, int]:
+    return {
+        name: group.n if drones == "all" else min(int(drones), group.n)
+        for name, group in sim.groups.items()
+    }
+
+
+def recording_bytes(
+    sim: Simulation, rate_hz: float, duration_s: float, drones: int | Literal["all"] = "all"
+) -> int:
+    """The size [bytes] of the arrays a :class:`Recorder` of ``sim`` writes in
+    ``duration_s`` [s] at ``rate_hz`` [Hz]: recorded drones × fields × samples × their
+    item size (HDF5 adds a few kilobytes)."""
+    samples = int(duration_s * rate_hz) + 2  # the first sample, and the last one at the end
+    recorded = _recorded_drones(sim, drones)
+    per_sample = 8  # the time
+    for name, group in sim.groups.items():
+        for array in group.record_fields().values():
+            per_sample += recorded[name] * array[:1].nbytes
+    return samples * per_sample
+
+
 class Recorder:
     """A stage that samples every group's ``record_fields()`` at ``rate_hz``."""
 
@@ -171,10 +193,7 @@ class Recorder:
         self._count = 0
         self._filled = 0
         self._closed = False
-        self._recorded = {
-            name: group.n if drones == "all" else min(int(drones), group.n)
-            for name, group in sim.groups.items()
-        }
+        self._recorded = _recorded_drones(sim, drones)
         self._groups = list(sim.groups.values())
         sample = {name: group.record_fields() for name, group in sim.groups.items()}
         widest = max(

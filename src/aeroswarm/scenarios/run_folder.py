@@ -10,14 +10,16 @@
         plots/*.png      the scenario's plots
 
 The simulation is built (and so the input validated) before the folder is created:
-bad input leaves nothing behind. An interrupted run keeps its folder, with what it
-simulated and ``"interrupted": true`` in the summary.
+bad input leaves nothing behind, nor does a recording that would not fit on the disk.
+An interrupted run keeps its folder, with what it simulated and ``"interrupted": true``
+in the summary, and no plots.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import shutil
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from aeroswarm.errors import ConfigError
-from aeroswarm.io.recorder import Recording
+from aeroswarm.io.recorder import Recording, recording_bytes
 from aeroswarm.scenarios.environment import environment_summary
 from aeroswarm.scenarios.loading import dump_yaml
 from aeroswarm.scenarios.schema import ScenarioConfig
@@ -35,6 +37,7 @@ from aeroswarm.scenarios.types import scenario_builder
 from aeroswarm.version import __version__
 
 MAX_EVENTS_IN_SUMMARY = 100
+LARGE_RECORDING_BYTES = 1 << 30  # the CLI warns above this
 
 
 @dataclass
@@ -98,6 +101,7 @@ def summary(
         "sim_time_s": sim.time,
         "wall_time_s": sim.wall_time_s,
         "real_time_factor": sim.real_time_factor,
+        "compile_s": sim.compile_s,
         "interrupted": interrupted,
         **counts,
         "events_total": len(sim.events),
@@ -118,12 +122,26 @@ class PlannedRun:
     name: str
     sim: Simulation
     folder: Path
+    recording_bytes: int = 0  # the recording's estimated size
 
 
 def plan_run(config: ScenarioConfig, *, name: str, out: Path | None = None) -> PlannedRun:
-    """Build the simulation and choose the folder; raises ConfigError, creates nothing."""
+    """Build the simulation and choose the folder; raises ConfigError, creates nothing.
+
+    A recording larger than the free space where the folder goes is refused.
+    """
     sim = Simulation.from_config(config, record=False)
-    return PlannedRun(config, name, sim, prepare_folder(out, name))
+    folder = prepare_folder(out, name)
+    size = recording_bytes(sim, config.rates.record_hz, config.duration, config.recording.drones)
+    existing = next(parent for parent in (folder, *folder.absolute().parents) if parent.exists())
+    free = shutil.disk_usage(existing).free
+    if size > free:
+        raise ConfigError(
+            f"duration: the recording would take {size / 1e9:.3g} GB, more than the "
+            f"{free / 1e9:.3g} GB free in {existing}; shorten duration or lower "
+            "rates.record_hz or recording.drones"
+        )
+    return PlannedRun(config, name, sim, folder, size)
 
 
 def run_to_folder(
@@ -171,6 +189,6 @@ def close_run_folder(planned: PlannedRun, *, interrupted: bool = False) -> RunRe
     if hasattr(builder, "files"):
         builder.files(sim, config, recording, folder)
     plots: list[Path] = []
-    if config.plots and recording.time.size > 1:
+    if config.plots and recording.time.size > 1 and not interrupted:
         plots = builder.plot(recording, config, folder / "plots")
     return RunResult(folder, result, plots)
