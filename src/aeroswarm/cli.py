@@ -72,10 +72,11 @@ def run(
     planned = None
     try:
         from aeroswarm.scenarios.loading import load_scenario
-        from aeroswarm.scenarios.run_folder import LARGE_RECORDING_BYTES, plan_run
+        from aeroswarm.scenarios.run_folder import LARGE_RECORDING_BYTES, claim_folder, plan_run
 
         config = load_scenario(scenario, sets=sets)
         planned = plan_run(config, name=_scenario_name(scenario), out=out)
+        claim_folder(planned)  # before the progress bar: an --out it cannot write, a full disk
         if planned.recording_bytes > LARGE_RECORDING_BYTES:
             console.print(
                 f"warning: the recording will take {planned.recording_bytes / 1e9:.3g} GB "

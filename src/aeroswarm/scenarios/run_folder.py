@@ -135,22 +135,28 @@ class PlannedRun:
 
 
 def plan_run(config: ScenarioConfig, *, name: str, out: Path | None = None) -> PlannedRun:
-    """Build the simulation and choose the folder; raises ConfigError, creates nothing.
-
-    A recording larger than the free space where the folder goes is refused.
-    """
+    """Build the simulation, choose the folder and estimate the recording's size; raises
+    ConfigError, creates nothing."""
     sim = Simulation.from_config(config, record=False)
     folder = prepare_folder(out, name)
     size = recording_bytes(sim, config.rates.record_hz, config.duration, config.recording.drones)
-    existing = next(parent for parent in (folder, *folder.absolute().parents) if parent.exists())
-    free = shutil.disk_usage(existing).free
-    if size > free:
-        raise ConfigError(
-            f"duration: the recording would take {size / 1e9:.3g} GB, more than the "
-            f"{free / 1e9:.3g} GB free in {existing}; shorten duration or lower "
-            "rates.record_hz or recording.drones"
-        )
     return PlannedRun(config, name, sim, folder, size)
+
+
+def claim_folder(planned: PlannedRun) -> None:
+    """Create the run's folder, or refuse (ConfigError, nothing left behind) one that
+    cannot be created or a recording larger than the free space of its disk."""
+    folder, created = planned.folder, not planned.folder.exists()
+    create_folder(folder)
+    free = shutil.disk_usage(folder).free
+    if planned.recording_bytes > free:
+        if created:
+            folder.rmdir()
+        raise ConfigError(
+            f"duration: the recording would take {planned.recording_bytes / 1e9:.3g} GB, more "
+            f"than the {free / 1e9:.3g} GB free in {folder}; shorten duration or "
+            "lower rates.record_hz or recording.drones"
+        )
 
 
 def run_to_folder(
@@ -179,9 +185,10 @@ def run_to_folder(
 
 
 def open_run_folder(planned: PlannedRun) -> None:
-    """Create the folder, write ``config.yaml`` and record into ``recording.h5`` from now on."""
+    """Create the folder (:func:`claim_folder`), write ``config.yaml`` and record into
+    ``recording.h5`` from now on."""
     config, sim, folder = planned.config, planned.sim, planned.folder
-    create_folder(folder)
+    claim_folder(planned)
     (folder / "config.yaml").write_text(dump_yaml(config))
     sim.attach_recorder(recorder(sim, config, folder / "recording.h5"))
 
