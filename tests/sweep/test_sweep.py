@@ -1,10 +1,14 @@
 """Sweeps: identical tables on both backends, failures recorded, resume, the command line."""
 
+import contextlib
 import csv
+import json
 import os
+import signal
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -160,6 +164,101 @@ def test_the_command_line(tmp_path):
 
 def _sweep_command(out, *args):
     return [sys.executable, "-m", "aeroswarm", "sweep", "controller", "--out", str(out), *args]
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (Linux: read from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[1]) == pid and fields[0] != "Z":
+                found.append(int(stat.parent.name))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    """True unless ``pid`` has ended (a zombie nobody reaped counts as ended)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _wait_for(condition, seconds: float) -> bool:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.1)
+    return condition()
+
+
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+
+
+@linux_only
+def test_a_killed_worker_is_an_error_row_and_the_sweep_goes_on(tmp_path):
+    out = tmp_path / "s"
+    sweep = subprocess.Popen(
+        _sweep_command(out, "--grid", "duration=0.5,600,0.7", "--workers", "1"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    journal = out / "runs.jsonl"
+    try:
+        assert _wait_for(lambda: journal.exists() and journal.read_text().count("\n") == 1, 300)
+        time.sleep(1.0)  # the worker is flying the 600 s run now
+        (worker,) = _children(sweep.pid)
+        os.kill(worker, signal.SIGKILL)  # as the OOM killer would
+        stdout, stderr = sweep.communicate(timeout=300)
+    finally:
+        sweep.kill()
+    assert sweep.returncode == 0, stderr
+    assert "Traceback" not in stderr
+    assert "3 runs" in stdout and "ok 2" in stdout and "error 1" in stdout
+    with (out / "results.csv").open() as file:
+        rows = list(csv.DictReader(file))
+    assert [(row["duration"], row["status"]) for row in rows] == [
+        ("0.5", "ok"), ("600", "error"), ("0.7", "ok")
+    ]  # fmt: skip
+    assert rows[1]["error"] == "worker died: signal 9"
+
+
+@linux_only
+def test_workers_end_with_a_killed_sweep(tmp_path):
+    sweep = subprocess.Popen(
+        _sweep_command(tmp_path / "s", "--grid", "duration=600,601", "--workers", "2"),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    workers: list[int] = []
+    try:
+        assert _wait_for(lambda: len(_children(sweep.pid)) == 2, 300)
+        workers[:] = _children(sweep.pid)
+        time.sleep(1.0)  # both are flying their run
+        sweep.kill()
+        sweep.wait(timeout=10)
+        assert _wait_for(lambda: not any(_alive(pid) for pid in workers), 5.0)
+    finally:
+        sweep.kill()
+        for pid in workers:
+            if _alive(pid):
+                os.kill(pid, signal.SIGKILL)
+
+
+def test_a_torn_last_journal_line_is_run_again(tmp_path):
+    spec = SweepSpec(scenario="controller", sets=["duration=0.2"], grid={"drones": [1, 2, 3]})
+    run_sweep(spec, tmp_path, workers=1)
+    journal = tmp_path / "runs.jsonl"
+    lines = journal.read_text().splitlines(keepends=True)
+    journal.write_text("".join(lines[:2]) + lines[2][:25])  # killed while writing the third
+    again = []
+    rows = run_sweep(spec, tmp_path, workers=1, progress=lambda row, *_: again.append(row))
+    assert [row["drones"] for row in again] == [3]
+    assert [row["drones"] for row in rows] == [1, 2, 3]
+    assert [json.loads(line)["drones"] for line in journal.read_text().splitlines()] == [1, 2, 3]
 
 
 def test_repeated_points_and_unusable_out_folders_are_refused(tmp_path):

@@ -1,7 +1,8 @@
 """Running a sweep: each run headless in a worker, results streamed into a journal.
 
-Backends: ``local``, a process pool sized to the cores (workers are forked after the
-parent has loaded the compiled kernels, so they start at once), and ``ray``, one Ray task
+Backends: ``local``, worker processes, one per core (forked after the parent has loaded
+the compiled kernels, so they start at once; one that dies is an error row and is
+replaced; they die with the parent, even a ``kill -9``'d one), and ``ray``, one Ray task
 per run on a local or remote cluster (``address="auto"`` or ``"ray://host:10001"``).
 
 The folder of a sweep::
@@ -20,15 +21,18 @@ they are consistent whenever the sweep ends.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import json
 import math
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from multiprocessing.connection import Connection, wait
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +40,7 @@ import yaml
 
 from aeroswarm.errors import ConfigError
 from aeroswarm.sweep.spec import RunSpec, SweepSpec
-from aeroswarm.sweep.table import read_journal, write_tables
+from aeroswarm.sweep.table import read_journal, repair_journal, write_tables
 
 TIMING_COLUMNS = ("wall_time_s", "real_time_factor")  # differ between machines and backends
 
@@ -72,6 +76,10 @@ def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 SKIPPED_SUMMARY_KEYS = ("scenario", "scenario_type", "aeroswarm_version", "seed", "events")
 
 
+def _first_columns(run: RunSpec) -> dict[str, Any]:
+    return {"run_id": run.run_id, "index": run.index, **run.parameters, "seed": run.seed}
+
+
 def run_one(spec: SweepSpec, run: RunSpec, folder: str | None) -> dict[str, Any]:
     """One run, headless: its row of the results table (never raises)."""
     from aeroswarm.scenarios.loading import load_scenario
@@ -79,8 +87,7 @@ def run_one(spec: SweepSpec, run: RunSpec, folder: str | None) -> dict[str, Any]
     from aeroswarm.scenarios.simulation import Simulation
 
     started = time.perf_counter()
-    row: dict[str, Any] = {"run_id": run.run_id, "index": run.index, **run.parameters,
-                           "seed": run.seed}  # fmt: skip
+    row = _first_columns(run)
     try:
         config = load_scenario(spec.scenario, sets=spec.sets, overrides=_overrides(run))
         if folder is not None:
@@ -127,8 +134,33 @@ def _limit_threads(threads: int) -> None:
         _THREAD_LIMITS.append(threadpool_limits(limits=max(1, threads)))
 
 
-def _start_worker(threads: int) -> None:
+PR_SET_PDEATHSIG = 1  # prctl(2): the signal a process gets when its parent dies
+
+
+def _exit_with(parent: int) -> None:
+    """End this worker when the sweep's process ``parent`` dies, even by ``kill -9``: on
+    Linux the kernel sends it SIGKILL; elsewhere a thread polls (a Numba kernel holding
+    the interpreter delays it to the end of the current run)."""
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    else:
+
+        def watch() -> None:
+            while os.getppid() == parent:
+                time.sleep(0.5)
+            os._exit(1)
+
+        threading.Thread(target=watch, daemon=True).start()
+    if os.getppid() != parent:  # it died before the line above took effect
+        os._exit(1)
+
+
+def _start_worker(parent: int, threads: int) -> None:
+    """Ctrl-C is the parent's to handle; SIGTERM ends the worker (the parent's handler,
+    inherited by the fork, would only set an event nobody reads here)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _exit_with(parent)
     _limit_threads(threads)
 
 
@@ -230,6 +262,7 @@ def run_sweep(
     folder = Path(out)
     runs = prepare_sweep(spec, folder, backend=backend)
     journal = folder / "runs.jsonl"
+    repair_journal(journal)
     done = {row["run_id"] for row in read_journal(journal)}
     pending = [run for run in runs if run.run_id not in done]
     run_folder = str(folder / "runs") if spec.keep_runs else None
@@ -267,30 +300,80 @@ def _json_default(value: Any) -> Any:
     return str(value)
 
 
+def _worker(connection: Connection, parent: int, threads: int) -> None:
+    """A worker process: runs what the parent sends, one at a time, until it sends None."""
+    _start_worker(parent, threads)
+    while (task := connection.recv()) is not None:
+        connection.send(run_one(*task))
+
+
+class _Worker:
+    """A worker process, its pipe and the run it is busy with (None when idle)."""
+
+    def __init__(self, context: Any, threads: int) -> None:
+        self.connection, child = context.Pipe()
+        self.process = context.Process(
+            target=_worker, args=(child, os.getpid(), threads), daemon=True
+        )
+        self.process.start()
+        child.close()
+        self.run: RunSpec | None = None
+        self.started = 0.0
+
+    def give(self, task: tuple[SweepSpec, RunSpec, str | None]) -> None:
+        self.run, self.started = task[1], time.perf_counter()
+        with contextlib.suppress(OSError):  # it just died: finish() will say so
+            self.connection.send(task)
+
+    def finish(self) -> dict[str, Any]:
+        """The row of the run this worker was busy with: its result, or, if the worker
+        died, an error row saying how (``worker died: signal 9``)."""
+        try:
+            row = self.connection.recv()
+        except (EOFError, OSError):  # it died before sending a row
+            self.process.join()
+            code = self.process.exitcode
+            cause = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+            row = {**_first_columns(self.run), "status": "error",
+                   "error": f"worker died: {cause}",
+                   "wall_time_s": time.perf_counter() - self.started}  # fmt: skip
+        self.run = None
+        return row
+
+
 def _run_local(spec, pending, run_folder, workers, address, record, stop) -> None:
+    """Each worker a process of its own: one that dies (the OOM killer) costs its run, an
+    error row, and is replaced; the others go on."""
     _warm_up(spec)
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     context = multiprocessing.get_context(method)
     threads = max(1, (os.cpu_count() or 1) // workers)
-    with ProcessPoolExecutor(
-        workers, mp_context=context, initializer=_start_worker, initargs=(threads,)
-    ) as pool:
-        queue = list(pending)
-        running = set()
-        try:
-            while queue or running:
-                while queue and len(running) < 2 * workers and not (stop and stop.is_set()):
-                    running.add(pool.submit(run_one, spec, queue.pop(0), run_folder))
-                if not running:
-                    break
-                done, running = wait(running, timeout=0.5, return_when=FIRST_COMPLETED)
-                for future in done:
-                    record(future.result())
-                if stop is not None and stop.is_set():
-                    queue.clear()
-        finally:
-            for future in running:
-                future.cancel()
+    queue = list(pending)
+    pool = [_Worker(context, threads) for _ in range(min(workers, len(queue)))]
+    try:
+        while True:
+            if stop is not None and stop.is_set():
+                queue.clear()
+            for index, worker in enumerate(pool):
+                if worker.run is None and queue:
+                    if not worker.process.is_alive():  # it died: a fresh one
+                        pool[index] = worker = _Worker(context, threads)
+                    worker.give((spec, queue.pop(0), run_folder))
+            busy = [worker for worker in pool if worker.run is not None]
+            if not busy:
+                break
+            ready = wait([w.connection for w in busy] + [w.process.sentinel for w in busy], 0.5)
+            for worker in busy:
+                if worker.connection in ready or worker.process.sentinel in ready:
+                    record(worker.finish())
+    finally:
+        for worker in pool:
+            with contextlib.suppress(OSError):
+                worker.connection.send(None)
+        for worker in pool:
+            worker.process.join(timeout=5)
+            if worker.process.is_alive():
+                worker.process.kill()
 
 
 def _run_ray(spec, pending, run_folder, workers, address, record, stop) -> None:

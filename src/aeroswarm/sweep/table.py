@@ -26,10 +26,24 @@ def read_journal(path: Path) -> list[dict[str, Any]]:
     rows = []
     for line in path.read_text().splitlines():
         try:
-            rows.append(json.loads(line))
+            row = json.loads(line)
         except json.JSONDecodeError:
             continue
+        if isinstance(row, dict) and "run_id" in row:
+            rows.append(row)
     return rows
+
+
+def repair_journal(path: Path) -> None:
+    """Cut a torn last line (the sweep killed while writing it), so that the next row
+    starts a line of its own; that run counts as not done and runs again."""
+    if not path.exists():
+        return
+    data = path.read_bytes()
+    end = data.rfind(b"\n") + 1
+    if end < len(data):
+        with path.open("r+b") as file:
+            file.truncate(end)
 
 
 def _columns(spec: SweepSpec, rows: list[dict[str, Any]]) -> list[str]:
