@@ -266,14 +266,14 @@ def _sweep_spec(scenario: str, grid, sample, samples, seeds, sets, keep_runs):
     from pydantic import ValidationError
 
     from aeroswarm.config.validation_errors import describe_validation_error
-    from aeroswarm.config.yaml_input import load_yaml
+    from aeroswarm.scenarios.loading import scenario_source
     from aeroswarm.sweep import SweepSpec
 
     data: dict = {}
     path = Path(scenario)
     if path.suffix in (".yaml", ".yml") and path.is_file():
-        loaded = load_yaml(path.read_text(), str(path)) or {}
-        if isinstance(loaded, dict) and "sweep" in loaded:
+        loaded, _ = scenario_source(path)
+        if "sweep" in loaded:
             data = dict(loaded["sweep"])
     data.setdefault("scenario", scenario)
     data["sets"] = [*data.get("sets", []), *(sets or [])]

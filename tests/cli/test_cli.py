@@ -134,6 +134,16 @@ def test_bad_yaml_files_exit_2(tmp_path, text, needle):
     assert not (tmp_path / "runs").exists()
 
 
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_scenario_file_that_is_not_text_exits_2(tmp_path, command):
+    path = tmp_path / "binary.yaml"
+    path.write_bytes(b"\xff\xfe\x00scenario")
+    result = aeroswarm(command, str(path), "--out", str(tmp_path / "out"), cwd=tmp_path)
+    assert result.returncode == 2
+    assert result.stderr.strip() == f"error: scenario file {str(path)!r}: not a text file in UTF-8"
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_user_yaml_runs(tmp_path):
     path = tmp_path / "hover.yaml"
     path.write_text(

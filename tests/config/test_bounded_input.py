@@ -125,3 +125,9 @@ def test_a_vehicle_or_preset_that_is_not_a_name_is_refused(key, value):
     assert refused("controller", sets=[f"{key}={value}"]).startswith(
         f"{key}: input should be a valid string (got "
     )
+
+
+def test_a_file_that_is_not_utf8_text_is_refused(tmp_path):
+    path = tmp_path / "binary.yaml"
+    path.write_bytes(b"\xff\xfe\x00scenario")
+    assert refused(str(path)) == f"scenario file {str(path)!r}: not a text file in UTF-8"

@@ -61,7 +61,15 @@ def scenario_source(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
     if path.suffix in {".yaml", ".yml"} or path.exists():
         if not path.is_file():
             raise ConfigError(f"scenario file {text!r} not found")
-        return _read_yaml(path.read_text(), str(path)), str(path)
+        try:
+            content = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise ConfigError(f"scenario file {text!r}: not a text file in UTF-8") from None
+        except OSError as error:
+            raise ConfigError(
+                f"scenario file {text!r}: cannot be read ({error.strerror})"
+            ) from None
+        return _read_yaml(content, str(path)), str(path)
     names = ", ".join(builtin_scenarios())
     raise ConfigError(
         f"scenario {text!r} not found; built-in scenarios: {names} (or a path to a YAML file)"
