@@ -58,7 +58,7 @@ def test_an_interrupted_run_keeps_what_it_simulated(tmp_path):
     assert summary["interrupted"] is True and summary["sim_time_s"] == 3.0
     recording = Recording.load(tmp_path / "run" / "recording.h5")
     assert recording.time[-1] == 3.0 and recording.time.size == 301
-    assert (tmp_path / "run" / "plots" / "states.png").exists()
+    assert not (tmp_path / "run" / "plots").exists()  # an interrupted run ends at once
 
 
 @pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
@@ -95,7 +95,7 @@ def test_ctrl_c_or_sigterm_on_the_command_line(tmp_path, stop):
         _, stderr = process.communicate(timeout=120)
     finally:
         process.kill()
-    assert process.returncode == 130, stderr
+    assert process.returncode == 128 + stop, stderr  # 130 for SIGINT, 143 for SIGTERM
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] is True and summary["sim_time_s"] > 0
     with h5py.File(out / "recording.h5") as file:
