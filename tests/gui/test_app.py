@@ -7,6 +7,9 @@ import time
 
 import pytest
 
+from aeroswarm.gui.session import GUI_LIMITS, SetupChoices
+from aeroswarm.scenarios.loading import load_scenario
+
 
 def set_up(gui, **values) -> None:
     defaults = {"scenario": "flocking", "drones": 12, "fidelity": "fast", "duration": 8.0}
@@ -82,3 +85,41 @@ def test_controller_run_has_no_flock_to_steer(gui):
     assert "only flocking runs" in gui.error.content
     gui._guarded(gui.reset)
     assert gui.error.content == ""
+
+
+def test_the_page_opens_with_the_defaults_of_aeroswarm_run(gui):
+    assert gui.choices() == SetupChoices.defaults("flocking")
+    assert gui.choices().config() == load_scenario("flocking", overrides={"video": False})
+
+
+def test_choosing_a_scenario_fills_its_defaults_and_shows_only_its_choices(gui):
+    visible = lambda: {name for name, handle in gui.inputs.items() if handle.visible}  # noqa: E731
+    assert {"algorithm", "obstacles"} <= visible()
+    assert not {"path_type", "planner"} & visible()
+    gui.inputs["scenario"].value = "path-planner"  # as the page does: the callback runs
+    assert gui.choices() == SetupChoices.defaults("path-planner")
+    assert "planner" in visible() and not {"path_type", "algorithm", "obstacles"} & visible()
+    gui.inputs["seed"].value = 7  # the user's own choice
+    gui.inputs["vehicle"].value = "fixed-wing"  # its own duration, the same drones
+    fixed_wing = load_scenario("path-planner", overrides={"vehicle": "fixed-wing"})
+    assert gui.inputs["duration"].value == fixed_wing.duration != 120.0
+    assert gui.inputs["seed"].value == 7
+    gui.inputs["scenario"].value = "flocking"
+    assert gui.inputs["drones"].value == 40 and gui.inputs["seed"].value == 7
+
+
+def test_number_fields_are_bounded_in_the_page(gui):
+    for name, (least, most, _) in GUI_LIMITS.items():
+        assert (gui.inputs[name].min, gui.inputs[name].max) == (least, most)
+
+
+def test_pause_is_disabled_once_the_run_is_over(gui):
+    set_up(gui, duration=1.0)
+    gui.pacing.value = "as fast as possible"
+    gui._guarded(gui.start)
+    assert not gui.pause_button.disabled
+    assert gui.session.wait(120)
+    wait_for(lambda: gui.pause_button.disabled, 10)
+    assert not gui.reset_button.disabled  # Reset still clears the finished run
+    gui._guarded(gui.reset)
+    assert gui.pause_button.disabled and gui.reset_button.disabled

@@ -13,6 +13,7 @@ import contextlib
 import functools
 import http.server
 import os
+import re
 import shutil
 import tempfile
 import threading
@@ -108,6 +109,7 @@ def test_start_steer_pause_reset_in_chromium(gui, page):
     page.get_by_label("Drones", exact=True).fill("12")
     choose(page, "Fidelity", "fast")
     page.get_by_label("Wind speed [m/s]", exact=True).fill("4")
+    page.get_by_label("Duration [s]", exact=True).fill("600")  # not over before the steering
     page.get_by_role("button", name="Start").click()
     wait_for(lambda: gui.session is not None and gui.session.sim.time > 0.5)
     session = gui.session
@@ -138,12 +140,18 @@ def test_start_steer_pause_reset_in_chromium(gui, page):
 
 def test_bad_input_is_shown_in_the_page(gui, page):
     page.goto(gui.url)
-    page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
-    page.get_by_label("Drones", exact=True).fill("0")
+    drones = page.get_by_label("Drones", exact=True)
+    drones.wait_for(timeout=30_000)
+    drones.fill("5000000")  # beyond the field's bound: the page keeps it at its maximum
+    drones.blur()
+    wait_for(lambda: gui.inputs["drones"].value == 1_000_000, 10)
+    drones.fill("8")
+    choose(page, "Vehicle", "fixed-wing")
+    choose(page, "Autopilot", "position")  # not one of a fixed-wing's
     page.get_by_role("button", name="Start").click()
-    page.get_by_text("drones: must be between 1 and", exact=False).wait_for(timeout=10_000)
+    page.get_by_text("autopilot: 'position' is not an autopilot", exact=False).wait_for()
     assert gui.session is None
-    page.get_by_label("Drones", exact=True).fill("8")
+    choose(page, "Autopilot", "default")
     choose(page, "Fidelity", "fast")
     page.get_by_role("button", name="Start").click()
     wait_for(lambda: gui.session is not None)
@@ -168,3 +176,53 @@ def test_standalone_html_replay_draws(tmp_path, page):
     pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
     blue = (pixels[..., 2] > 150) & (pixels[..., 0] < 120)  # the drones' colour
     assert blue.sum() > 50
+
+
+def test_plots_show_seconds_and_a_later_tab_sees_the_runs_buttons(gui, page):
+    page.goto(gui.url)
+    page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
+    page.get_by_label("Drones", exact=True).fill("8")
+    choose(page, "Fidelity", "fast")
+    page.get_by_label("Duration [s]", exact=True).fill("3")
+    choose(page, "Pacing", "as fast as possible")
+    page.get_by_role("button", name="Start").click()
+    wait_for(lambda: gui.session is not None and gui.session.wait(0.1))
+    wait_for(lambda: gui.pause_button.disabled)
+    legend = page.locator(".u-legend").first
+    legend.wait_for()
+    assert "1/1/70" not in page.content()
+    page.locator(".u-over").first.hover()  # the legend shows the time under the cursor
+    assert re.search(r"time \[s\]\s*\d", legend.inner_text())
+    later = page.context.browser.new_page()  # a tab opened after the run
+    later.goto(gui.url)
+    later.get_by_role("button", name="Pause").wait_for(timeout=30_000)
+    assert later.get_by_role("button", name="Pause").is_disabled()
+    assert later.get_by_role("button", name="Reset").is_enabled()
+
+
+def test_replay_opens_on_the_flock(tmp_path, page):
+    from PIL import Image
+    from typer.testing import CliRunner
+
+    from aeroswarm.cli import app
+    from aeroswarm.gui.replay import replay
+
+    folder = tmp_path / "run"
+    sets = ["fidelity=fast", "drones=20", "duration=5", "video=false", "plots=false"]
+    args = ["run", "flocking", "-q", "--out", str(folder), *[a for s in sets for a in ("-s", s)]]
+    assert CliRunner().invoke(app, args).exit_code == 0
+    viewer = replay(folder, port=0)
+    try:
+        viewer.playing.value = False
+        page.goto(viewer.url)
+        page.get_by_text("Sample", exact=True).wait_for(timeout=30_000)
+        time.sleep(2.0)  # let the page draw
+        ARTIFACTS.mkdir(parents=True, exist_ok=True)
+        shot = ARTIFACTS / "replay-viewer.png"
+        page.screenshot(path=str(shot))
+        pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=float)
+        blue = (pixels[..., 2] > 150) & (pixels[..., 0] < 120)  # the drones' colour
+        assert blue.sum() > 200, "the flock is not in view"
+    finally:
+        viewer.close()
+        viewer.server.stop()

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 
 import numpy as np
 import pytest
 
 from aeroswarm.errors import ConfigError
-from aeroswarm.gui.session import RunSession, SetupChoices
+from aeroswarm.gui.session import GUI_LIMITS, GUI_SCENARIOS, RunSession, SetupChoices
+from aeroswarm.scenarios.loading import load_scenario
 
 
 def fast_flock(**changes) -> SetupChoices:
@@ -22,6 +24,11 @@ def fast_flock(**changes) -> SetupChoices:
     [
         ({"drones": 0}, "drones"),
         ({"drones": 5_000_000}, "drones"),
+        ({"drones": float("nan")}, "drones"),
+        ({"drones": 2.5}, "drones: must be a whole number"),
+        ({"duration": 1e6}, "duration: must be between 0.1 and 3,600 s"),
+        ({"wind_speed": 80.0}, "wind speed: must be between 0 and 50 m/s"),
+        ({"seed": -1}, "seed"),
         ({"scenario": "wind-tunnel"}, "scenario"),
         ({"duration": -1.0}, "duration"),
         ({"turbulence": "storm"}, "wind.turbulence"),
@@ -32,6 +39,32 @@ def test_bad_set_up_names_the_field(changes, field, tmp_path):
     with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
         RunSession(fast_flock(**changes), tmp_path)
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_gui_limits_lie_within_the_schemas():
+    from aeroswarm.scenarios.schema import ScenarioConfig
+    from aeroswarm.world.wind import WindConfig
+
+    fields = {**ScenarioConfig.model_fields, "wind_speed": WindConfig.model_fields["speed"]}
+    for name, (least, most, _) in GUI_LIMITS.items():
+        bounds = {k: getattr(m, k) for m in fields[name].metadata for k in ("ge", "gt", "le")
+                  if getattr(m, k, None) is not None}  # fmt: skip
+        assert least >= bounds.get("ge", -math.inf) and least > bounds.get("gt", -math.inf)
+        assert most <= bounds.get("le", math.inf) and math.isfinite(most)
+
+
+@pytest.mark.parametrize("scenario", GUI_SCENARIOS)
+def test_defaults_are_those_of_aeroswarm_run(scenario):
+    gui = SetupChoices.defaults(scenario).config().model_dump(exclude={"video"})
+    assert gui == load_scenario(scenario).model_dump(exclude={"video"})
+    fixed_wing = SetupChoices.defaults(scenario, vehicle="fixed-wing").config()
+    assert fixed_wing == load_scenario(
+        scenario, overrides={"vehicle": "fixed-wing", "video": False}
+    )
+
+
+def test_the_dataclass_defaults_are_flockings():
+    assert SetupChoices() == SetupChoices.defaults("flocking")
 
 
 def test_choices_reach_the_configuration():

@@ -21,8 +21,15 @@ import numpy as np
 
 from aeroswarm.errors import ConfigError
 from aeroswarm.gui.access import open_server
-from aeroswarm.gui.scene import SceneView
-from aeroswarm.gui.session import GUI_SCENARIOS, RunSession, SetupChoices, autopilot_choices
+from aeroswarm.gui.scene import SceneView, framing
+from aeroswarm.gui.session import (
+    GUI_LIMITS,
+    GUI_SCENARIOS,
+    RunSession,
+    SetupChoices,
+    applies,
+    autopilot_choices,
+)
 from aeroswarm.swarm.config import RULES
 from aeroswarm.vehicles import VEHICLES
 
@@ -39,6 +46,12 @@ PACING = {
 }
 
 
+def bounds(name: str) -> dict[str, float]:
+    """The ``min`` and ``max`` of a set-up number field (:data:`GUI_LIMITS`)."""
+    least, most, _ = GUI_LIMITS[name]
+    return {"min": least, "max": most}
+
+
 class GuiApp:
     """The controls, the view and the current :class:`RunSession` of one viser server."""
 
@@ -53,7 +66,9 @@ class GuiApp:
         self._camera_centres: dict[int, tuple[RunSession, np.ndarray]] = {}
         self._closing = threading.Event()
         self._lock = threading.RLock()
+        self._defaults: SetupChoices | None = None  # what fill_defaults last filled in
         self._build_controls()
+        self.fill_defaults()
         self._draw_idle_scene()
         self._loop = threading.Thread(
             target=self._view_loop, name="aeroswarm-gui-view", daemon=True
@@ -64,7 +79,7 @@ class GuiApp:
 
     def _build_controls(self) -> None:
         gui = self.server.gui
-        defaults = SetupChoices()
+        defaults = SetupChoices.defaults()
         self.status = gui.add_markdown("**aeroswarm**: choose a scenario and press Start.")
         self.error = gui.add_markdown("")
         with gui.add_folder("Set-up"):
@@ -75,7 +90,7 @@ class GuiApp:
                 "vehicle": gui.add_dropdown(
                     "Vehicle", ("default", *VEHICLES.names()), initial_value="default"
                 ),
-                "drones": gui.add_number("Drones", defaults.drones, min=0, step=1),
+                "drones": gui.add_number("Drones", defaults.drones, step=1, **bounds("drones")),
                 "autopilot": gui.add_dropdown(
                     "Autopilot", ("default", *autopilot_choices()), initial_value="default"
                 ),
@@ -93,16 +108,18 @@ class GuiApp:
                 ),
                 "city": gui.add_checkbox("City", defaults.city),
                 "obstacles": gui.add_checkbox("Obstacles", defaults.obstacles),
-                "duration": gui.add_number("Duration [s]", defaults.duration, min=0.1, step=1.0),
+                "duration": gui.add_number(
+                    "Duration [s]", defaults.duration, step=1.0, **bounds("duration")
+                ),
                 "wind_speed": gui.add_number(
-                    "Wind speed [m/s]", defaults.wind_speed, min=0.0, step=0.5
+                    "Wind speed [m/s]", defaults.wind_speed, step=0.5, **bounds("wind_speed")
                 ),
                 "turbulence": gui.add_dropdown(
                     "Turbulence",
                     ("none", "light", "moderate", "severe"),
                     initial_value=defaults.turbulence,
                 ),
-                "seed": gui.add_number("Seed", defaults.seed, min=0, step=1),
+                "seed": gui.add_number("Seed", defaults.seed, step=1, **bounds("seed")),
             }
             self.start_button = gui.add_button("Start", color="green")
             self.pause_button = gui.add_button("Pause", disabled=True)
@@ -121,18 +138,8 @@ class GuiApp:
             self.follow = gui.add_checkbox("Camera follows", True)
             self.remote = gui.add_button_group("Remote", ("◀ 15°", "slower", "faster", "15° ▶"))
         with gui.add_folder("Plots"):
-            self.plot_drone = gui.add_uplot(
-                data=(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
-                series=self._series("time [s]", ("speed [m/s]", "commanded", "altitude [m]")),
-                title="Drone 0",
-                aspect=1.6,
-            )
-            self.plot_flock = gui.add_uplot(
-                data=(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)),
-                series=self._series("time [s]", ("order", "union", "min distance / 10 m")),
-                title="Flock",
-                aspect=1.6,
-            )
+            self.plot_drone = self._plot("Drone 0", ("speed [m/s]", "commanded", "altitude [m]"))
+            self.plot_flock = self._plot("Flock", ("order", "union", "min distance / 10 m"))
         with gui.add_folder("Export", expand_by_default=False):
             self.save_button = gui.add_button("Save run folder", disabled=True)
             self.gif_button = gui.add_button("Download GIF", disabled=True)
@@ -140,20 +147,29 @@ class GuiApp:
             self.html_button = gui.add_button("Write HTML replay", disabled=True)
         self._connect()
 
-    @staticmethod
-    def _series(x_label: str, labels: tuple[str, ...]):
+    def _plot(self, title: str, labels: tuple[str, ...]) -> Any:
+        """A live plot of three series against the simulated time [s] (not a clock time)."""
         from viser import uplot
 
         colors = ("#2868e6", "#e67814", "#28a050")
-        return (
-            uplot.Series(label=x_label),
-            *(
-                uplot.Series(label=label, stroke=color, width=1.5)
-                for label, color in zip(labels, colors, strict=True)
+        return self.server.gui.add_uplot(
+            data=(np.zeros(2),) * 4,
+            series=(
+                uplot.Series(label="time [s]"),
+                *(
+                    uplot.Series(label=label, stroke=color, width=1.5)
+                    for label, color in zip(labels, colors, strict=True)
+                ),
             ),
+            scales={"x": uplot.Scale(time=False)},
+            axes=(uplot.Axis(label="time [s]"), uplot.Axis()),
+            title=title,
+            aspect=1.6,
         )
 
     def _connect(self) -> None:
+        for name in ("scenario", "vehicle"):
+            self.inputs[name].on_update(lambda _: self._guarded(self.fill_defaults))
         self.start_button.on_click(lambda _: self._guarded(self.start))
         self.pause_button.on_click(lambda _: self._guarded(self.toggle_pause))
         self.reset_button.on_click(lambda _: self._guarded(self.reset))
@@ -184,11 +200,13 @@ class GuiApp:
     def _slider_callback(self, name: str, action):
         """A slider's callback: apply its value to the run (not when it was only synced)."""
 
-        def callback(_event: Any) -> None:
+        def apply() -> None:  # under the lock: the last callback reads the last value
             value = self.sliders[name].value
-            if self._synced.pop(name, None) == value:
-                return
-            self._guarded(lambda: self._live(action, value))
+            if self._synced.pop(name, None) != value:
+                self._live(action, value)
+
+        def callback(_event: Any) -> None:
+            self._guarded(apply)  # viser runs callbacks in a pool, in any order
 
         return callback
 
@@ -210,10 +228,20 @@ class GuiApp:
     # -- actions (what the controls do) ------------------------------------------------
 
     def choices(self) -> SetupChoices:
-        values = {name: handle.value for name, handle in self.inputs.items()}
-        values["drones"] = int(values["drones"])
-        values["seed"] = int(values["seed"])
-        return SetupChoices(**values)
+        return SetupChoices(**{name: handle.value for name, handle in self.inputs.items()})
+
+    def fill_defaults(self) -> None:
+        """Show only the choices that apply to the chosen scenario, and give each the
+        value ``aeroswarm run SCENARIO`` (with the chosen vehicle) would use where that
+        differs from the last scenario's and vehicle's (the user's other choices stay)."""
+        scenario = self.inputs["scenario"].value
+        defaults = SetupChoices.defaults(scenario, self.inputs["vehicle"].value)
+        for name, handle in self.inputs.items():
+            value, chosen = getattr(defaults, name), name in ("scenario", "vehicle")
+            if not chosen and (self._defaults is None or value != getattr(self._defaults, name)):
+                handle.value = value
+            handle.visible = applies(name, scenario)
+        self._defaults = defaults
 
     def start(self) -> None:
         """Validate the set-up, build the run and start it (the old run ends first)."""
@@ -366,7 +394,7 @@ class GuiApp:
                     self.view.update(snapshot)
                 self.view_updates += 1
                 if self.follow.value:
-                    self._follow(self.view.centre(snapshot), session)
+                    self._follow(snapshot, session)
                 now = wall_clock.perf_counter()
                 if now >= next_plot:
                     next_plot = now + 1.0 / PLOT_HZ
@@ -375,15 +403,13 @@ class GuiApp:
             except Exception as error:  # keep drawing the next frame
                 self.error.content = f"⚠ view: {type(error).__name__}: {error}"
 
-    def _follow(self, centre: np.ndarray, session: RunSession) -> None:
+    def _follow(self, snapshot: dict[str, Any], session: RunSession) -> None:
         """Keep every camera's offset from the flock's centre (new cameras: behind it)."""
+        position, centre = framing(snapshot)
         for client_id, client in self.server.get_clients().items():
             previous = self._camera_centres.get(client_id)
             if previous is None or previous[0] is not session:
-                positions = snapshot_positions(session)
-                spread = float(np.ptp(positions[:, :2], axis=0).max()) + 20.0
-                offset = np.array([-0.5, -1.0, 0.45]) * max(spread, 25.0)
-                client.camera.position = centre + offset
+                client.camera.position = position
             else:
                 client.camera.position = np.asarray(client.camera.position) + centre - previous[1]
             client.camera.look_at = centre
@@ -402,6 +428,9 @@ class GuiApp:
         if session.error:
             text += f"  \n⚠ {session.error}"
         self.status.content = text
+        if session.finished and not self.pause_button.disabled:  # nothing left to pause
+            self.pause_button.disabled = True
+            self.pause_button.label = "Pause"
 
     def _update_plots(self, session: RunSession) -> None:
         history = session.history
@@ -416,12 +445,6 @@ class GuiApp:
             column("union"),
             column("distance_min") / 10.0,
         )
-
-
-def snapshot_positions(session: RunSession) -> np.ndarray:
-    """Every drone's position (N, 3) NED [m] in the session's last snapshot."""
-    groups = session.snapshot()["groups"].values()
-    return np.concatenate([group["position_ned"] for group in groups])
 
 
 def serve(host: str = "127.0.0.1", port: int = 8080, out: Path = Path("runs")) -> GuiApp:

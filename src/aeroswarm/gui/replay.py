@@ -19,7 +19,7 @@ import numpy as np
 
 from aeroswarm.errors import ConfigError
 from aeroswarm.gui.access import open_server
-from aeroswarm.gui.scene import GROUP_COLORS, SceneView
+from aeroswarm.gui.scene import GROUP_COLORS, SceneView, framing
 from aeroswarm.io.recorder import Recording
 
 REPLAY_SCALE = 0.6  # the replay's models, smaller than the live view's
@@ -100,6 +100,11 @@ class ReplayViewer:
         self.speed = gui.add_dropdown("Speed", ("×0.5", "×1", "×2", "×5"), initial_value="×1")
         self.slider.on_update(lambda _: self.show(int(self.slider.value)))
         self._closing = threading.Event()
+        every = max(1, recording.time.size // 50)  # new tabs open on the whole flight
+        flight = {"groups": {n: {"position_ned": f["position_ned"][::every].reshape(-1, 3)}
+                             for n, f in recording.groups.items()}}  # fmt: skip
+        position, look_at = framing(flight)
+        server.initial_camera.position, server.initial_camera.look_at = position, look_at
         self.show(0)
         threading.Thread(target=self._play, name="replay", daemon=True).start()
 

@@ -32,6 +32,16 @@ def to_view(position_ned: np.ndarray) -> np.ndarray:
     return np.column_stack([p[:, 1], p[:, 0], -p[:, 2]])
 
 
+def framing(snapshot: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """A camera that shows the whole flock of a snapshot: its position and the point it
+    looks at (the drones' mean position), in the view's frame [m]; behind (south-west of)
+    and above the centre, as far as the flock is wide (at least 25 m)."""
+    points = np.concatenate([to_view(g["position_ned"]) for g in snapshot["groups"].values()])
+    centre = points.mean(axis=0)
+    spread = float(np.ptp(points[:, :2], axis=0).max()) + 20.0
+    return centre + np.array([-0.5, -1.0, 0.45]) * max(spread, 25.0), centre
+
+
 def _multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton products of quaternions (…, 4) (w, x, y, z)."""
     aw, ax, ay, az = np.moveaxis(a, -1, 0)
@@ -312,8 +322,3 @@ class SceneView:
         self.trail_handles[name] = self._lines(
             f"/trails/{name}", segments.astype(np.float32), color, 1.5
         )
-
-    def centre(self, snapshot: dict[str, Any]) -> np.ndarray:
-        """The mean position of every flying drone, in the view's frame."""
-        points = [to_view(g["position_ned"]) for g in snapshot["groups"].values()]
-        return np.mean(np.concatenate(points), axis=0)

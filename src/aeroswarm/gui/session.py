@@ -46,7 +46,26 @@ GUI_SCENARIOS = (
     "path-manager",
     "path-planner",
 )
-GUI_MAX_DRONES = 1_000_000  # beyond this a laptop's browser cannot draw the flock
+# The set-up's numbers in the GUI: (least, most, unit), within the schema's limits.
+GUI_LIMITS: dict[str, tuple[float, float, str]] = {
+    "drones": (1, 1_000_000, ""),  # the schema allows 10⁷; a browser cannot draw more
+    "duration": (0.1, 3600, " s"),  # an hour of simulated time (the schema allows 10⁷ s)
+    "wind_speed": (0, 50, " m/s"),  # a storm (the schema has no upper bound)
+    "seed": (0, 2**31 - 1, ""),
+}
+WHOLE_NUMBERS = ("drones", "seed")
+# The scenarios a choice applies to (the page shows it only for them); others: all.
+APPLIES_TO = {
+    "path_type": ("path-manager",),
+    "planner": ("path-planner",),
+    "algorithm": ("flocking", "flocking-city"),
+    "obstacles": ("flocking", "flocking-city"),
+}
+
+
+def applies(name: str, scenario: str) -> bool:
+    """Whether the set-up choice ``name`` means anything for ``scenario``."""
+    return scenario in APPLIES_TO.get(name, GUI_SCENARIOS)
 
 
 def autopilot_choices() -> tuple[str, ...]:
@@ -60,7 +79,8 @@ def autopilot_choices() -> tuple[str, ...]:
 @dataclass
 class SetupChoices:
     """What is chosen before a run (the seed's GUI, figure 13); ``default`` keeps the
-    scenario's own value."""
+    scenario's own value. The defaults are those of ``aeroswarm run flocking``;
+    :meth:`defaults` gives any scenario's."""
 
     scenario: str = "flocking"
     vehicle: str = "default"
@@ -73,45 +93,78 @@ class SetupChoices:
     city: bool = False
     obstacles: bool = True
     duration: float = 60.0
-    wind_speed: float = 3.0
-    turbulence: str = "light"
+    wind_speed: float = 0.0
+    turbulence: str = "none"
     seed: int = 0
 
+    @classmethod
+    def defaults(cls, scenario: str = "flocking", vehicle: str = "default") -> SetupChoices:
+        """The choices ``aeroswarm run SCENARIO [--set vehicle=VEHICLE]`` makes."""
+        config = cls(scenario=scenario, vehicle=vehicle)._scenario_config({})
+        obstacles = config.obstacles
+        return cls(
+            scenario=scenario,
+            vehicle=vehicle,
+            drones=config.drones,
+            path_type=config.path_type,
+            planner=config.planner,
+            algorithm=config.algorithm,
+            city=config.city is not None,
+            obstacles=obstacles is not None
+            and bool(obstacles.spheres or obstacles.cylinders or obstacles.walls),
+            duration=config.duration,
+            wind_speed=config.wind.speed,
+            turbulence=config.wind.turbulence,
+            seed=config.seed,
+        )
+
+    def check_limits(self) -> None:
+        """Raise ConfigError naming the first number outside :data:`GUI_LIMITS`."""
+        for name, (least, most, unit) in GUI_LIMITS.items():
+            value, label = getattr(self, name), name.replace("_", " ")
+            if not least <= value <= most:  # NaN too
+                raise ConfigError(
+                    f"{label}: must be between {least:,} and {most:,}{unit} in the GUI "
+                    f"(got {value!r})"
+                )
+            if name in WHOLE_NUMBERS and not float(value).is_integer():
+                raise ConfigError(f"{label}: must be a whole number (got {value!r})")
+
     def overrides(self) -> dict[str, Any]:
-        """The configuration keys these choices set, for :func:`load_scenario`."""
-        if not 1 <= self.drones <= GUI_MAX_DRONES:
-            raise ConfigError(
-                f"drones: must be between 1 and {GUI_MAX_DRONES:,} in the GUI (got {self.drones})"
-            )
-        keys: dict[str, Any] = {
-            "drones": self.drones,
-            "duration": self.duration,
-            "seed": self.seed,
-            "wind": {"speed": self.wind_speed, "turbulence": self.turbulence},
-            "video": False,
-        }
+        """The configuration keys these choices set (where they differ from the
+        scenario's own), for :func:`load_scenario`."""
+        self.check_limits()
+        base = SetupChoices.defaults(self.scenario, self.vehicle)
+        keys: dict[str, Any] = {"video": False}
+        for name in ("drones", "seed"):
+            keys[name] = int(getattr(self, name))
+        keys["duration"] = float(self.duration)
+        if (self.wind_speed, self.turbulence) != (base.wind_speed, base.turbulence):
+            keys["wind"] = {"speed": float(self.wind_speed), "turbulence": self.turbulence}
         for name in ("vehicle", "autopilot", "fidelity"):
             if getattr(self, name) != "default":
                 keys[name] = getattr(self, name)
-        if self.scenario.startswith("flocking"):
-            keys["algorithm"] = self.algorithm
-            if not self.obstacles:
-                keys["obstacles"] = "none"
-        if self.scenario == "path-manager":
-            keys["path_type"] = self.path_type
-        if self.scenario == "path-planner":
-            keys["planner"] = self.planner
-        if self.city and self.scenario != "flocking-city":
-            keys["city"] = True
+        for name in ("path_type", "planner", "algorithm"):
+            if applies(name, self.scenario) and getattr(self, name) != getattr(base, name):
+                keys[name] = getattr(self, name)
+        if applies("obstacles", self.scenario) and not self.obstacles:
+            keys["obstacles"] = "none"
+        if self.city != base.city:
+            keys["city"] = self.city
         return keys
 
     def config(self) -> ScenarioConfig:
         """The validated configuration (raises ConfigError naming the bad field)."""
+        return self._scenario_config(self.overrides())
+
+    def _scenario_config(self, overrides: dict[str, Any]) -> ScenarioConfig:
         if self.scenario not in GUI_SCENARIOS:
             raise ConfigError(
                 f"scenario: must be one of {', '.join(GUI_SCENARIOS)} (got {self.scenario!r})"
             )
-        return load_scenario(self.scenario, overrides=self.overrides())
+        if self.vehicle != "default":
+            overrides = {"vehicle": self.vehicle, **overrides}
+        return load_scenario(self.scenario, overrides=overrides)
 
     @classmethod
     def names(cls) -> list[str]:
