@@ -119,12 +119,16 @@ def test_many_problems_are_listed_up_to_a_bound():
     assert lines[-1] == f"and {len(keys) - MAX_PROBLEMS} more problems"
 
 
-@pytest.mark.parametrize("key", ["vehicle", "preset"])
+@pytest.mark.parametrize(
+    ("key", "message"),
+    [("vehicle", "input should be a valid string"), ("preset", "input should be a valid string"),
+     ("city.preset", "must be one of 'book', 'swarmlab' or 'empty'")],
+)  # fmt: skip
 @pytest.mark.parametrize("value", ["[]", "{}", "[quadcopter]"])
-def test_a_vehicle_or_preset_that_is_not_a_name_is_refused(key, value):
-    assert refused("controller", sets=[f"{key}={value}"]).startswith(
-        f"{key}: input should be a valid string (got "
-    )
+def test_a_vehicle_or_preset_that_is_not_a_name_is_refused(key, message, value):
+    """A list or a mapping where a preset's name goes (found by the random --set test:
+    the presets were looked up before validation and crashed with TypeError)."""
+    assert refused("controller", sets=[f"{key}={value}"]).startswith(f"{key}: {message} (got ")
 
 
 def test_a_file_that_is_not_utf8_text_is_refused(tmp_path):

@@ -108,9 +108,10 @@ class CityConfig(StrictModel):
     @classmethod
     def _apply_preset(cls, data: Any) -> Any:
         """Fill the generation keys from the preset; given keys win."""
-        if not isinstance(data, dict) or data.get("preset", "empty") not in CITY_PRESETS:
-            return data  # the Literal check reports an unknown preset
-        return {**CITY_PRESETS[data.get("preset", "empty")], **data}
+        preset = data.get("preset", "empty") if isinstance(data, dict) else None
+        if not isinstance(preset, str) or preset not in CITY_PRESETS:
+            return data  # the Literal check reports an unknown preset (or not a name)
+        return {**CITY_PRESETS[preset], **data}
 
     @model_validator(mode="after")
     def _height_range(self) -> CityConfig:
