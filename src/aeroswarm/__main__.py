@@ -1,3 +1,3 @@
-from aeroswarm.cli import main
+from aeroswarm.entry import main
 
 main()

@@ -6,7 +6,6 @@ Bad input (an unknown scenario or key, a value out of range) prints one line
 
 from __future__ import annotations
 
-import contextlib
 import gc
 import json
 import signal
@@ -100,22 +99,27 @@ def run(
         raise typer.Exit(signals.exit_code)
 
 
-def _stop_on_signals() -> threading.Event:
-    """Ctrl-C or SIGTERM (a scheduler's stop) ask the run to end after its current tick.
+class _StopRequest(threading.Event):
+    """Set by the first Ctrl-C or SIGTERM (a scheduler's stop), which asks the command to
+    end cleanly; a second one ends it at once. Installed whatever SIGINT disposition the
+    process inherited (background jobs start with SIGINT ignored)."""
 
-    The run folder is then closed properly with what was simulated. The handlers are
-    installed whatever SIGINT disposition the process inherited (background jobs start
-    with SIGINT ignored); a second Ctrl-C stops at once.
-    """
-    stop = threading.Event()
+    def __init__(self) -> None:
+        super().__init__()
+        self.signum = 0
+        for each in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(each, self._handle)
 
-    def request_stop(signum: int, frame: object) -> None:
-        stop.set()
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    def _handle(self, signum: int, frame: object) -> None:
+        if self.signum:
+            raise SystemExit(self.exit_code)
+        self.signum = signum
+        self.set()
 
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
-    return stop
+    @property
+    def exit_code(self) -> int:
+        """128 + the signal's number: 130 for Ctrl-C, 143 for SIGTERM."""
+        return 128 + self.signum
 
 
 @app.command("list")
@@ -252,18 +256,22 @@ def sweep(
     ] = None,
     plots: Annotated[bool, typer.Option(help="Plot each metric against each parameter.")] = True,
 ) -> None:
-    """Run a scenario over a grid of parameters and seeds; one table of results."""
+    """Run a scenario over a grid of parameters and seeds; one table of results.
+
+    Ctrl-C or SIGTERM ends the runs in flight and exits with 130 or 143; the same command
+    again resumes the sweep (finished runs are kept).
+    """
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from aeroswarm.sweep import prepare_sweep, run_sweep
     from aeroswarm.sweep.plots import sweep_plots
 
+    stop = _StopRequest()
     try:
         spec = _sweep_spec(scenario, grid, sample, samples, seeds, sets, keep_runs)
         prepare_sweep(spec, out, backend=backend)
     except ConfigError as error:
         _fail(error)
-    stop = _stop_on_signals()
     columns = (
         TextColumn("[bold]sweep"),
         BarColumn(),
@@ -290,7 +298,7 @@ def sweep(
         except ConfigError as error:
             bar.stop()
             _fail(error)
-    if plots:
+    if plots and not stop.is_set():
         sweep_plots(out, spec, rows)
     statuses = {
         status: sum(r["status"] == status for r in rows) for status in ("ok", "diverged", "error")
@@ -303,9 +311,11 @@ def sweep(
     )
     if stop.is_set():
         console.print(
-            f"interrupted; run the same command again to finish the {missing} missing runs"
+            f"interrupted: plots skipped; run the same command again to finish the {missing} "
+            "missing runs",
+            soft_wrap=True,
         )
-        raise typer.Exit(130)
+        raise typer.Exit(stop.exit_code)
 
 
 @app.command()
@@ -362,10 +372,7 @@ def _serve_until_interrupted(url: str, host: str, what: str) -> None:
             soft_wrap=True,
         )
     console.print(f"{what}: open [bold]{url}[/] in a browser (Ctrl-C to stop)", soft_wrap=True)
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    with contextlib.suppress(KeyboardInterrupt):
-        stop.wait()
+    _StopRequest().wait()
 
 
 @app.command()

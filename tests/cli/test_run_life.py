@@ -65,6 +65,17 @@ def test_a_signal_at_start_up_ends_at_once_and_writes_nothing(tmp_path, signum):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("delay", [0.15, 0.3])
+def test_ctrl_c_in_the_first_instants_ends_quietly(tmp_path, delay):
+    """Before any command's handler exists (its imports): exit 130, no traceback. (The
+    interpreter's own first few tens of milliseconds, before aeroswarm runs, are Python's.)"""
+    process = start("controller", "-q", "-o", str(tmp_path / "run"), cwd=tmp_path)
+    time.sleep(delay)
+    seconds, stderr = signal_and_wait(process, signal.SIGINT)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and seconds < 2.0
+
+
 def interrupted_summary(out: Path) -> dict:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] is True

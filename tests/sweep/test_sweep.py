@@ -197,11 +197,35 @@ def _wait_for(condition, seconds: float) -> bool:
 linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 
 
+def _ray_task_process() -> list[int]:
+    """The Ray worker process busy with a run (Ray titles it after the task)."""
+    found = []
+    for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+        with contextlib.suppress(OSError):
+            if cmdline.read_bytes().startswith(b"ray::_run_one_on_ray"):
+                found.append(int(cmdline.parent.name))
+    return found
+
+
 @linux_only
-def test_a_killed_worker_is_an_error_row_and_the_sweep_goes_on(tmp_path):
+@pytest.mark.parametrize(
+    ("backend", "worker_of", "cause"),
+    [
+        ("local", _children, "signal 9"),
+        pytest.param(
+            "ray",
+            lambda sweep: _ray_task_process(),
+            "the Ray worker process crashed or was killed",
+            marks=pytest.mark.slow,
+        ),
+    ],
+)
+def test_a_killed_worker_is_an_error_row_and_the_sweep_goes_on(tmp_path, backend, worker_of, cause):
     out = tmp_path / "s"
     sweep = subprocess.Popen(
-        _sweep_command(out, "--grid", "duration=0.5,600,0.7", "--workers", "1"),
+        _sweep_command(
+            out, "--grid", "duration=0.5,600,0.7", "--workers", "1", "--backend", backend
+        ),
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -210,7 +234,7 @@ def test_a_killed_worker_is_an_error_row_and_the_sweep_goes_on(tmp_path):
     try:
         assert _wait_for(lambda: journal.exists() and journal.read_text().count("\n") == 1, 300)
         time.sleep(1.0)  # the worker is flying the 600 s run now
-        (worker,) = _children(sweep.pid)
+        (worker,) = worker_of(sweep.pid)
         os.kill(worker, signal.SIGKILL)  # as the OOM killer would
         stdout, stderr = sweep.communicate(timeout=300)
     finally:
@@ -223,7 +247,7 @@ def test_a_killed_worker_is_an_error_row_and_the_sweep_goes_on(tmp_path):
     assert [(row["duration"], row["status"]) for row in rows] == [
         ("0.5", "ok"), ("600", "error"), ("0.7", "ok")
     ]  # fmt: skip
-    assert rows[1]["error"] == "worker died: signal 9"
+    assert rows[1]["error"] == f"worker died: {cause}"
 
 
 @linux_only
@@ -355,3 +379,29 @@ def test_sweep_plots_draw_categories_in_order_with_units_and_no_parameter_as_a_m
     assert figures["drones"].axes[0].get_xlabel() == "drones"
     for parameter in figures:  # groups.quadcopters.drones is the parameter drones again
         assert titles(parameter) == ["final_metrics.min_distance_m"]
+
+
+@linux_only
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_ends_the_runs_in_flight_and_says_how_to_resume(tmp_path, signum, code):
+    out = tmp_path / "s"
+    command = _sweep_command(out, "--grid", "duration=0.5,600", "--workers", "1", "--no-plots")
+    sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    journal = out / "runs.jsonl"
+    try:
+        assert _wait_for(lambda: journal.exists() and journal.read_text().count("\n") == 1, 300)
+        time.sleep(1.0)  # the worker is flying the 600 s run now
+        (worker,) = _children(sweep.pid)
+        sent = time.monotonic()
+        sweep.send_signal(signum)
+        stdout, stderr = sweep.communicate(timeout=60)
+        seconds = time.monotonic() - sent
+    finally:
+        sweep.kill()
+    assert sweep.returncode == code, stderr
+    assert seconds < 10.0  # not the 600 s run's end
+    assert "Traceback" not in stderr
+    assert "1 runs" in stdout and "1 not run" in stdout
+    assert "run the same command again to finish the 1 missing runs" in stderr
+    assert _wait_for(lambda: not _alive(worker), 5)
+    assert journal.read_text().count("\n") == 1  # the killed run is not a row

@@ -15,8 +15,9 @@ The folder of a sweep::
     DIR/runs/<run_id>/    every run's own folder (with ``keep_runs``)
 
 Re-running the same sweep into DIR resumes: finished runs are skipped. Setting ``stop``
-(Ctrl-C in the CLI) lets no new run start; the tables are rewritten from the journal, so
-they are consistent whenever the sweep ends.
+(Ctrl-C or SIGTERM in the CLI) ends the runs in flight at once (their workers are killed;
+a resume runs them again) and starts no new one; the tables are rewritten from the
+journal, so they are consistent whenever the sweep ends.
 """
 
 from __future__ import annotations
@@ -78,6 +79,12 @@ SKIPPED_SUMMARY_KEYS = ("scenario", "scenario_type", "aeroswarm_version", "seed"
 
 def _first_columns(run: RunSpec) -> dict[str, Any]:
     return {"run_id": run.run_id, "index": run.index, **run.parameters, "seed": run.seed}
+
+
+def _died_row(run: RunSpec, cause: str, wall_time_s: float) -> dict[str, Any]:
+    """The row of a run whose worker died under it (the OOM killer, a ``kill -9``)."""
+    return {**_first_columns(run), "status": "error", "error": f"worker died: {cause}",
+            "wall_time_s": wall_time_s}  # fmt: skip
 
 
 def run_one(spec: SweepSpec, run: RunSpec, folder: str | None) -> dict[str, Any]:
@@ -334,9 +341,7 @@ class _Worker:
             self.process.join()
             code = self.process.exitcode
             cause = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
-            row = {**_first_columns(self.run), "status": "error",
-                   "error": f"worker died: {cause}",
-                   "wall_time_s": time.perf_counter() - self.started}  # fmt: skip
+            row = _died_row(self.run, cause, time.perf_counter() - self.started)
         self.run = None
         return row
 
@@ -351,9 +356,7 @@ def _run_local(spec, pending, run_folder, workers, address, record, stop) -> Non
     queue = list(pending)
     pool = [_Worker(context, threads) for _ in range(min(workers, len(queue)))]
     try:
-        while True:
-            if stop is not None and stop.is_set():
-                queue.clear()
+        while stop is None or not stop.is_set():
             for index, worker in enumerate(pool):
                 if worker.run is None and queue:
                     if not worker.process.is_alive():  # it died: a fresh one
@@ -368,6 +371,8 @@ def _run_local(spec, pending, run_folder, workers, address, record, stop) -> Non
                     record(worker.finish())
     finally:
         for worker in pool:
+            if worker.run is not None:  # interrupted: its run is left for a resume
+                worker.process.kill()
             with contextlib.suppress(OSError):
                 worker.connection.send(None)
         for worker in pool:
@@ -376,7 +381,20 @@ def _run_local(spec, pending, run_folder, workers, address, record, stop) -> Non
                 worker.process.kill()
 
 
+def _ray_died_cause(error: Exception) -> str:
+    """Why Ray lost a run's worker, in a few words (its messages run to many lines)."""
+    import ray.exceptions
+
+    if isinstance(error, ray.exceptions.OutOfMemoryError):
+        return "out of memory (killed by Ray's memory monitor)"
+    if isinstance(error, ray.exceptions.WorkerCrashedError | ray.exceptions.NodeDiedError):
+        return "the Ray worker process crashed or was killed"
+    return f"{type(error).__name__} ({str(error).splitlines()[0][:120]})"
+
+
 def _run_ray(spec, pending, run_folder, workers, address, record, stop) -> None:
+    """One Ray task per run, not retried: a run whose worker dies (the OOM killer) is an
+    error row, as with the local backend, and the sweep goes on."""
     try:
         import ray
     except ImportError:
@@ -389,7 +407,8 @@ def _run_ray(spec, pending, run_folder, workers, address, record, stop) -> None:
             ray.init(address=address, log_to_driver=False)
         else:
             ray.init(num_cpus=workers, log_to_driver=False, include_dashboard=False)
-    remote = ray.remote(_run_one_on_ray)
+    remote = ray.remote(max_retries=0)(_run_one_on_ray)
+    started = time.perf_counter()
     references = {remote.remote(spec, run, run_folder): run for run in pending}
     try:
         while references:
@@ -399,8 +418,11 @@ def _run_ray(spec, pending, run_folder, workers, address, record, stop) -> None:
                 break
             ready, _ = ray.wait(list(references), num_returns=1, timeout=0.5)
             for reference in ready:
-                references.pop(reference)
-                record(ray.get(reference))
+                run = references.pop(reference)
+                try:
+                    record(ray.get(reference))
+                except ray.exceptions.RayError as error:  # run_one itself never raises
+                    record(_died_row(run, _ray_died_cause(error), time.perf_counter() - started))
     finally:
         if started_here:
             ray.shutdown()
