@@ -1,8 +1,10 @@
 """The speed harness behind ``aeroswarm bench``.
 
 A *drone-step* is one drone advanced by one physics step with its autopilot in the
-loop, the unit in which the peer simulators' speeds are usually quoted. Each case is
-compiled and warmed up first, then timed three times; the median is reported.
+loop, the unit in which the peer simulators' speeds are usually quoted. Each engine
+case is compiled and warmed up first, then timed three times; the median is reported.
+The command cases run ``aeroswarm`` in new processes (the kernel cache warm) and report
+their wall time, peak memory (RSS) and what they wrote to disk.
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ class BenchResult:
     drone_steps_per_s: float
     real_time_factor: float
     wall_s: float
+    peak_rss_mb: float = math.nan  # command cases: the process's peak resident memory
+    disk_mb: float = math.nan  # command cases: the run folder's size
 
     def to_dict(self) -> dict:
         """JSON-ready: a rate that does not apply (start-up) is null."""
@@ -71,29 +75,40 @@ def _time_controller_run(seconds: float) -> BenchResult:
     return BenchResult("controller scenario, recorded", 1, steps / wall, seconds / wall, wall)
 
 
-def _time_startup() -> BenchResult:
-    """A fresh process: import, load the compiled kernels, run 0.1 s (cache warm)."""
-    command = [
-        sys.executable,
-        "-m",
-        "aeroswarm",
-        "run",
-        "controller",
-        "--quiet",
-        "--set",
-        "duration=0.1",
-        "--set",
-        "plots=false",
-    ]
-    walls = []
+# A child that runs the command line and reports its own peak memory (kB) on stderr.
+_CHILD = """import resource, sys
+from aeroswarm.cli import main
+try:
+    main(sys.argv[1:])
+finally:
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+"""
+
+
+def _folder_mb(folder: Path) -> float:
+    return sum(path.stat().st_size for path in folder.rglob("*") if path.is_file()) / 1e6
+
+
+def _time_command(
+    case: str, n: int, arguments: list[str], *, sim_seconds: float = math.nan, runs: int = 3
+) -> BenchResult:
+    """``aeroswarm ARGUMENTS`` (with ``--out`` a fresh folder when it is a run) in new
+    processes: the median wall time, the largest peak RSS, the folder's size."""
+    walls, memory, disk = [], [], math.nan
     with tempfile.TemporaryDirectory() as folder:
-        for attempt in range(3):
+        for attempt in range(runs + 1):  # the first loads (or compiles) the kernels
+            out = Path(folder) / str(attempt)
+            command = [sys.executable, "-c", _CHILD, *arguments]
+            if arguments[0] == "run":
+                command += ["--quiet", "--out", str(out)]
             started = time.perf_counter()
-            out = str(Path(folder) / str(attempt))
-            subprocess.run([*command, "--out", out], check=True, capture_output=True)
-            walls.append(time.perf_counter() - started)
-    wall = statistics.median(walls[1:])
-    return BenchResult("start-up: new process, 0.1 s run", 1, math.nan, math.nan, wall)
+            done = subprocess.run(command, check=True, capture_output=True, text=True)
+            if attempt:
+                walls.append(time.perf_counter() - started)
+                memory.append(int(done.stderr.split()[-1]) / 1024)
+                disk = _folder_mb(out) if out.exists() else math.nan
+    wall = statistics.median(walls)
+    return BenchResult(case, n, math.nan, sim_seconds / wall, wall, max(memory), disk)
 
 
 def run_benchmarks(
@@ -103,6 +118,9 @@ def run_benchmarks(
     scale = 0.1 if quick else 1.0
     big = 1_000 if quick else 10_000
     quadcopter = "quadcopter + velocity autopilot"
+    fast_flock = dict(fidelity="fast", obstacles="none", rates=FAST_FLOCK_RATES)
+    fast_sets = ["--set", "fidelity=fast", "--set", "obstacles=none", "--set", "video=false"]
+    fast_sets += [f"--set=rates.{key}={value:g}" for key, value in FAST_FLOCK_RATES.items()]
     cases: list[Callable[[], BenchResult]] = [
         lambda: _time_engine(quadcopter, 1, 20.0 * scale),
         lambda: _time_engine(quadcopter, 100, 5.0 * scale),
@@ -118,9 +136,14 @@ def run_benchmarks(
             10 * big,
             5.0 * scale,
             "flocking",
-            fidelity="fast",
-            obstacles="none",
-            rates=FAST_FLOCK_RATES,
+            **fast_flock,
+        ),
+        lambda: _time_engine(
+            "flocking, fast: Olfati-Saber, physics and swarm 20 Hz",
+            100 * big,
+            1.0 * scale,
+            "flocking",
+            **fast_flock,
         ),
         lambda: _time_engine(
             "flocking, realistic quadcopters: physics 500 Hz, swarm 20 Hz",
@@ -129,8 +152,62 @@ def run_benchmarks(
             "flocking",
             obstacles="none",
         ),
+        lambda: _time_engine(
+            "flocking, realistic quadcopters: physics 500 Hz, swarm 20 Hz",
+            big,
+            0.5 * scale,
+            "flocking",
+            obstacles="none",
+        ),
         lambda: _time_controller_run(20.0 * scale),
-        _time_startup,
+        lambda: _time_command("command: aeroswarm --help", 0, ["--help"]),
+        lambda: _time_command("command: aeroswarm list", 0, ["list"]),
+        lambda: _time_command(
+            "command: start-up, new process, 0.1 s run",
+            1,
+            ["run", "controller", "--set", "duration=0.1", "--set", "plots=false"],
+            sim_seconds=0.1,
+        ),
+        lambda: _time_command(
+            "command: aeroswarm run flocking (the main job, everything it writes)",
+            40,
+            ["run", "flocking", *(["--set", "duration=6"] if quick else [])],
+            sim_seconds=6.0 if quick else 60.0,
+            runs=1 if quick else 3,
+        ),
+        lambda: _time_command(
+            "command: memory, quadcopters, default recording",
+            big,
+            [
+                "run",
+                "controller",
+                "--set",
+                f"drones={big}",
+                "--set",
+                "duration=0.5",
+                "--set",
+                "plots=false",
+            ],
+            sim_seconds=0.5,
+            runs=1,
+        ),
+        lambda: _time_command(
+            "command: memory, fast flocking, default recording",
+            100 * big,
+            [
+                "run",
+                "flocking",
+                "--set",
+                f"drones={100 * big}",
+                "--set",
+                "duration=2",
+                "--set",
+                "plots=false",
+                *fast_sets,
+            ],
+            sim_seconds=2.0,
+            runs=1,
+        ),
     ]
     results = []
     for case in cases:

@@ -337,19 +337,21 @@ def bench(
     from rich.table import Table
 
     table = Table(title="aeroswarm bench (physics RK4 at 500 Hz)", title_justify="left")
-    for column in ("case", "N", "drone-steps/s", "real-time factor", "wall [s]"):
+    columns = ("case", "N", "drone-steps/s", "real-time factor", "wall [s]", "peak RSS [MB]",
+               "disk [MB]")  # fmt: skip
+    for column in columns:
         table.add_column(column, justify="right" if column != "case" else "left")
+
+    def shown(value: float, form: str) -> str:
+        return "—" if value != value else format(value, form)
+
     for result in results:
-        steps = result.drone_steps_per_s
         table.add_row(
-            result.case,
-            f"{result.n:,}",
-            "—" if steps != steps else f"{steps:,.0f}",
-            "—"
-            if result.real_time_factor != result.real_time_factor
-            else f"{result.real_time_factor:,.1f}×",
-            f"{result.wall_s:.2f}",
-        )
+            result.case, f"{result.n:,}", shown(result.drone_steps_per_s, ",.0f"),
+            shown(result.real_time_factor, ",.1f") + ("×" if result.real_time_factor else ""),
+            f"{result.wall_s:.2f}", shown(result.peak_rss_mb, ",.0f"),
+            shown(result.disk_mb, ",.1f"),
+        )  # fmt: skip
     Console().print(table)
 
 

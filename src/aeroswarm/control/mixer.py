@@ -36,35 +36,45 @@ def mix(
     max_thrust = k_thrust * max_speed * max_speed
     mixer = params.mixer
 
-    base = scratch[0:4]
-    yaw_part = scratch[4:8]
+    # scratch[0:4]: each rotor's thrust without yaw, then with it; scratch[4:8]: the yaw
+    # part (indexed, not sliced: a slice is an array whose reference count a kernel pays).
     for j in range(4):
-        base[j] = mixer[j, 0] * thrust + mixer[j, 1] * roll_torque + mixer[j, 2] * pitch_torque
-        yaw_part[j] = mixer[j, 3] * yaw_torque
+        scratch[j] = mixer[j, 0] * thrust + mixer[j, 1] * roll_torque + mixer[j, 2] * pitch_torque
+        scratch[4 + j] = mixer[j, 3] * yaw_torque
 
     yaw_scale = 1.0
     for j in range(4):
-        total = base[j] + yaw_part[j]
-        if total > max_thrust and yaw_part[j] > 0.0:
-            yaw_scale = min(yaw_scale, max(0.0, (max_thrust - base[j]) / yaw_part[j]))
-        elif total < 0.0 and yaw_part[j] < 0.0:
-            yaw_scale = min(yaw_scale, max(0.0, -base[j] / yaw_part[j]))
-    rotor_thrust = base
+        base, yaw_part = scratch[j], scratch[4 + j]
+        total = base + yaw_part
+        if total > max_thrust and yaw_part > 0.0:
+            yaw_scale = min(yaw_scale, max(0.0, (max_thrust - base) / yaw_part))
+        elif total < 0.0 and yaw_part < 0.0:
+            yaw_scale = min(yaw_scale, max(0.0, -base / yaw_part))
     for j in range(4):
-        rotor_thrust[j] = base[j] + yaw_scale * yaw_part[j]
+        scratch[j] = scratch[j] + yaw_scale * scratch[4 + j]
 
-    low, high = rotor_thrust.min(), rotor_thrust.max()
+    low, high = _low_high(scratch)
     if high - low > max_thrust:
-        mean = rotor_thrust.mean()
+        mean = (scratch[0] + scratch[1] + scratch[2] + scratch[3]) / 4.0
         scale = max_thrust / (high - low)
         for j in range(4):
-            rotor_thrust[j] = mean + (rotor_thrust[j] - mean) * scale
-        low, high = rotor_thrust.min(), rotor_thrust.max()
+            scratch[j] = mean + (scratch[j] - mean) * scale
+        low, high = _low_high(scratch)
     shift = 0.0
     if high > max_thrust:
         shift = max_thrust - high
     elif low < 0.0:
         shift = -low
     for j in range(4):
-        value = min(max_thrust, max(0.0, rotor_thrust[j] + shift))
+        value = min(max_thrust, max(0.0, scratch[j] + shift))
         rotor_command[j] = math.sqrt(value / k_thrust) / max_speed
+
+
+@kernel(inline="always")
+def _low_high(values: np.ndarray) -> tuple[float, float]:
+    """The smallest and largest of ``values[0:4]``."""
+    low = high = values[0]
+    for j in range(1, 4):
+        low = min(low, values[j])
+        high = max(high, values[j])
+    return low, high

@@ -34,6 +34,12 @@ explained in ``docs/architecture.md``):
    scalars; the function that owns the arrays reads and writes them: every array
    handed to a helper (inlined or not, alone or in a tuple) costs a reference-count
    increment and decrement per call.
+5. What an autopilot's step reads and writes at every physics step (command,
+   set-points, integrators) lives in record arrays, one record per drone, and its bind
+   hands the step drone ``i``'s records: a record has no reference count, while every
+   array unpacked in the step costs one at every step (a step with 24 arrays in its
+   bound tuple spent more than half its time on them). Python sees the records'
+   fields as arrays (views). Work space is indexed, not sliced.
 """
 
 from __future__ import annotations

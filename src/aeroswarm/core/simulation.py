@@ -1,9 +1,10 @@
 """The simulation loop: vehicle groups, Python stages at their rates, events, recording.
 
 One *tick* advances every group by a whole number of physics steps inside one Numba
-call (physics and autopilot fused). Ticks end exactly where some Python stage is due
-(the greatest common divisor of the stage periods), so every stage runs at its own
-rate without ever being skipped::
+call (physics and autopilot fused). Ticks end exactly where some Python stage is due,
+so every stage runs at its own rate without ever being skipped; a stage that knows its
+calls would change nothing for a while (a command generator between two switches of
+its square waves) says so with ``quiet_until``, and the ticks grow to match::
 
     sim = Simulation([group], physics_hz=500, seed=0, duration=10)
     sim.add_stage(CommandGenerator(group, waves, 50.0))
@@ -35,12 +36,21 @@ from aeroswarm.core.views import Swarm
 class Stage(Protocol):
     """A stage: anything with a name, a rate and a call that reads and writes the groups'
     arrays. The simulation calls ``stage(sim)`` at every multiple of its period, before
-    the vehicles advance, in the order the stages were added."""
+    the vehicles advance, in the order the stages were added.
+
+    A stage may also have ``quiet_until(sim) -> float``, asked after each call: a time
+    [s] before which its calls would change nothing; the simulation then skips its
+    samples before that time (it still calls it at the first sample at or after it)."""
 
     name: str
     rate_hz: float
 
     def __call__(self, sim: Simulation) -> None: ...
+
+
+def _next_multiple(step: int, period: int) -> int:
+    """The first multiple of ``period`` at or after ``step``."""
+    return -(-step // period) * period
 
 
 class Simulation:
@@ -74,7 +84,7 @@ class Simulation:
         self._status_touched = False
         self._stop_requested = False
         self._stages: list[tuple[Stage, int]] = []
-        self._tick = 1 << 62
+        self._due: list[int] = []  # the step at which each stage runs next
         self._previous_status = {name: g.status.code.copy() for name, g in self.groups.items()}
 
     # -- stages -----------------------------------------------------------------------
@@ -83,15 +93,15 @@ class Simulation:
         """Run ``stage`` at ``stage.rate_hz`` from now on (before the vehicles advance)."""
         period = self.clock.period(stage.rate_hz, rate_field or f"rate of stage {stage.name}")
         self._stages.append((stage, period))
-        self._tick = math.gcd(*(p for _, p in self._stages))
+        self._due.append(_next_multiple(self.step_index, period))
 
     def remove_stage(self, name: str) -> None:
         """Stop running the stages called ``name`` (e.g. "command", to command drones yourself)."""
-        kept = [(stage, period) for stage, period in self._stages if stage.name != name]
+        kept = [index for index, (stage, _) in enumerate(self._stages) if stage.name != name]
         if len(kept) == len(self._stages):
             raise KeyError(f"no stage named {name!r}; stages: {', '.join(self.stages) or 'none'}")
-        self._stages = kept
-        self._tick = math.gcd(*(p for _, p in kept)) if kept else 1 << 62
+        self._stages = [self._stages[index] for index in kept]
+        self._due = [self._due[index] for index in kept]
 
     @property
     def stages(self) -> list[str]:
@@ -148,12 +158,23 @@ class Simulation:
 
     # -- running ----------------------------------------------------------------------
 
+    def _first_sample_from(self, time: float, period: int) -> int:
+        """The first multiple of ``period`` at (or, by rounding, one step before) ``time``."""
+        if not math.isfinite(time):
+            return 1 << 62
+        return _next_multiple(math.floor(time * self.clock.physics_hz), period)
+
     def step(self, max_steps: int | None = None) -> None:
         """Run the stages that are due, then advance every group to the next tick."""
-        for stage, period in self._stages:
-            if self.step_index % period == 0:
+        for index, (stage, period) in enumerate(self._stages):
+            if self.step_index >= self._due[index]:
                 stage(self)
-        steps = self._tick - self.step_index % self._tick if self._stages else max_steps or 1
+                due = self.step_index + period
+                quiet_until = getattr(stage, "quiet_until", None)
+                if quiet_until is not None:
+                    due = max(due, self._first_sample_from(quiet_until(self), period))
+                self._due[index] = due
+        steps = min(self._due) - self.step_index if self._stages else max_steps or 1
         if max_steps is not None:
             steps = max(1, min(steps, max_steps))
         changed = 0

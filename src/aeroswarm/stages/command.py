@@ -9,6 +9,7 @@ axis's unit (degrees), converted with ``to_si``.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,6 +42,17 @@ def square_wave(wave: SquareWave | float, time: float) -> float | None:
     return wave.high if phase < wave.half_period else wave.low
 
 
+def next_switch(wave: SquareWave | float, time: float) -> float:
+    """The time [s] of the wave's first switch after ``time`` (or, by rounding, the one at
+    ``time`` itself; never a later one): inf for a constant."""
+    if not isinstance(wave, SquareWave):
+        return math.inf
+    if time < wave.delay:
+        return wave.delay
+    switches = math.floor((time - wave.delay) / wave.half_period - 1e-9)
+    return wave.delay + (switches + 1) * wave.half_period
+
+
 def command_waves(
     mode: CommandMode, command: dict[str, SquareWave | float] | None, autopilot: str
 ) -> dict[str, SquareWave | float]:
@@ -58,7 +70,12 @@ def command_waves(
 
 
 class CommandGenerator:
-    """Stage that writes the command waves into a group's command arrays."""
+    """Stage that writes the command waves into a group's command arrays.
+
+    It samples the waves at ``rate_hz``, but only around their switches: between two,
+    its calls would write the same values again (:meth:`quiet_until`), so the
+    simulation advances the vehicles in one kernel call from one switch to the next.
+    """
 
     name = "command"
 
@@ -74,6 +91,10 @@ class CommandGenerator:
         target = getattr(self.group.command, axis.command_field)
         values = target if axis.index is None else target[:, axis.index]
         return values.copy()
+
+    def quiet_until(self, sim: Simulation) -> float:
+        """The next switch of any wave [s]: until then every call writes what it just did."""
+        return min((next_switch(wave, sim.time) for _, wave in self.waves), default=math.inf)
 
     def __call__(self, sim: Simulation) -> None:
         for axis, wave in self.waves:

@@ -20,8 +20,11 @@ from aeroswarm.config.sections import Section
 from aeroswarm.control.autopilots import Autopilot
 from aeroswarm.control.quadcopter.cascade import cascade_bind, cascade_step
 from aeroswarm.control.quadcopter.cascade_state import (
+    SETPOINT_DTYPE,
     QuadcopterAutopilotState,
     QuadcopterSetpoint,
+    record_views,
+    records_of,
 )
 from aeroswarm.control.quadcopter.gains import (
     QUADCOPTER_LIMIT_PRESETS,
@@ -67,17 +70,6 @@ SETPOINT_FIELDS = ("position_ned", "velocity_ned", "acceleration_ned", "angular_
                    "thrust")  # fmt: skip
 
 
-def _setpoint(n: int) -> QuadcopterSetpoint:
-    return QuadcopterSetpoint(
-        position_ned=np.full((n, 3), np.nan),
-        velocity_ned=np.full((n, 3), np.nan),
-        acceleration_ned=np.full((n, 3), np.nan),
-        attitude_quaternion=np.full((n, 4), np.nan),
-        angular_velocity_body=np.full((n, 3), np.nan),
-        thrust=np.full(n, np.nan),
-    )
-
-
 class _QuadcopterController:
     """What the cascade and the linear laws share: command, set-points, limits, records."""
 
@@ -88,7 +80,7 @@ class _QuadcopterController:
         self.clock = Clock(setup.physics_hz)
         self.inner_period = self.clock.period(setup.autopilot_hz, "rates.autopilot_hz")
         self.command = QuadcopterCommand.create(n)
-        self.setpoint = _setpoint(n)
+        self.setpoint = record_views(QuadcopterSetpoint, SETPOINT_DTYPE, n, np.nan)
         self.limits = limit_records(setup.section("limits"), n, setup.gravity)
         self._setpoint_euler = np.full((n, 3), np.nan)
         self._arrays: tuple = ()
@@ -129,8 +121,8 @@ class CascadeController(_QuadcopterController):
         self.state = QuadcopterAutopilotState.create(n)
         loops = np.array([int(AutopilotMode[mode.name.upper()]), self.inner_period, outer_period])
         scalars = np.array([setup.gravity, setup.air_density, self.clock.dt])
-        self._arrays = (loops, scalars, *self.command, *self.setpoint, *self.state,
-                        self.gains, self.limits)  # fmt: skip
+        self._arrays = (loops, scalars, self.command.records, records_of(self.setpoint),
+                        records_of(self.state), self.gains, self.limits)  # fmt: skip
 
     def reset(self) -> None:
         for array in self.state:

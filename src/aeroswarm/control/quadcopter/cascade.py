@@ -11,41 +11,28 @@ figure 6).
 
 from __future__ import annotations
 
-from aeroswarm.control.quadcopter.cascade_state import (
-    QuadcopterAutopilotState,
-    QuadcopterSetpoint,
-)
 from aeroswarm.control.quadcopter.inner_loop import inner_loop
 from aeroswarm.control.quadcopter.outer_loop import outer_loop
 from aeroswarm.core.kernel import kernel
-from aeroswarm.vehicles.quadcopter.commands import QuadcopterCommand
 
-# Where each part sits in the flat tuple of arrays the kernel step receives:
-# (loop settings, scalars, *command, *setpoint, *state, gains, limits).
-_COMMAND = 2
-_SETPOINT = _COMMAND + len(QuadcopterCommand._fields)
-_STATE = _SETPOINT + len(QuadcopterSetpoint._fields)
-_GAINS = _STATE + len(QuadcopterAutopilotState._fields)
-_LIMITS = _GAINS + 1
+# The flat tuple the kernel step receives: (loop settings, scalars, command records,
+# set-point records, state records, gains, limits), one record per drone in the last five.
 LOOP_SETTINGS = ("mode", "inner_period", "outer_period")  # int64: the mode, periods in steps
 SCALARS = ("gravity", "air_density", "dt")  # float64: m/s², kg/m³, s
 
 
 @kernel(inline="always")
 def cascade_bind(i, arrays):
-    """Drone ``i``'s view of the cascade's flat tuple ``(loop settings, scalars,
-    *command, *setpoint, *state, gains, limits)`` (the contract of
+    """Drone ``i``'s view of the cascade's flat tuple ``(loop settings, scalars, command,
+    setpoint, state, gains, limits)`` (the contract of
     :func:`aeroswarm.vehicles.quadcopter.step.controller_bind`): the integer array of
     :data:`LOOP_SETTINGS` (integers, so that the loops' ``step % period`` stays an
-    integer test) and the float array of :data:`SCALARS`."""
+    integer test), the float array of :data:`SCALARS`, and drone ``i``'s records of the
+    other five (records, not rows of arrays: rule 5 of :mod:`aeroswarm.core.kernel`)."""
     loops, scalars = arrays[0], arrays[1]
     return (
         (loops[0], loops[1], loops[2], scalars[0], scalars[1], scalars[2]),
-        QuadcopterCommand(*arrays[_COMMAND:_SETPOINT]),
-        QuadcopterSetpoint(*arrays[_SETPOINT:_STATE]),
-        QuadcopterAutopilotState(*arrays[_STATE:_GAINS]),
-        arrays[_GAINS][i],
-        arrays[_LIMITS][i],
+        arrays[2][i], arrays[3][i], arrays[4][i], arrays[5][i], arrays[6][i],
     )  # fmt: skip
 
 
@@ -58,13 +45,13 @@ def cascade_step(i, step, x, wind, params, bound, rotor_command, scratch) -> boo
     mode, inner_period, outer_period, gravity, air_density, dt = scalars
     if step % outer_period == 0:
         outer_loop(
-            i, x, mode, command, params, gain, limit, state, setpoint, gravity, air_density,
-            wind, outer_period * dt,
+            x, mode, command, params, gain, limit, state, setpoint, gravity, air_density, wind,
+            outer_period * dt,
         )  # fmt: skip
     if step % inner_period != 0:
         return False
     inner_loop(
-        i, x, mode, command, params, gain, limit, state, setpoint, inner_period * dt,
+        x, mode, command, params, gain, limit, state, setpoint, inner_period * dt,
         rotor_command, scratch,
     )  # fmt: skip
     return True

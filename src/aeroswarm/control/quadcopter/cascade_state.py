@@ -14,8 +14,37 @@ import numpy as np
 THRUST_HEADROOM = 0.9  # share of full thrust the outer loops may ask for; the rest is for torques
 
 
+def record_views(kind: type, dtype: np.dtype, n: int, fill: float = 0.0):
+    """A named tuple ``kind`` of views of a new record array (``n`` records of ``dtype``,
+    every field ``fill``): the Python side sees arrays, a kernel one record per drone."""
+    records = np.zeros(n, dtype=dtype)
+    for name in dtype.names:
+        if records[name].dtype.kind == "f":
+            records[name] = fill
+    return kind(*(records[name] for name in kind._fields))
+
+
+def records_of(views) -> np.ndarray:
+    """The record array behind a named tuple made by :func:`record_views`."""
+    return views[0].base
+
+
+SETPOINT_DTYPE = np.dtype(
+    [
+        ("position_ned", np.float64, (3,)),
+        ("velocity_ned", np.float64, (3,)),
+        ("acceleration_ned", np.float64, (3,)),
+        ("attitude_quaternion", np.float64, (4,)),
+        ("angular_velocity_body", np.float64, (3,)),
+        ("thrust", np.float64),
+    ],
+    align=True,
+)
+
+
 class QuadcopterSetpoint(NamedTuple):
-    """The autopilot's internal set-points (NaN where a mode has none)."""
+    """The autopilot's internal set-points (NaN where a mode has none); views of a
+    record array of :data:`SETPOINT_DTYPE`."""
 
     position_ned: np.ndarray  # (N, 3) m
     velocity_ned: np.ndarray  # (N, 3) m/s
@@ -62,8 +91,18 @@ LIMITS_DTYPE = np.dtype(
 """Autopilot limits, one record per drone (SI units, radians)."""
 
 
+STATE_DTYPE = np.dtype(
+    [(name, np.float64, (3,)) for name in (
+        "velocity_integral", "velocity_derivative", "previous_velocity", "rate_integral",
+        "rate_derivative", "previous_rate", "thrust_vector", "rate_feedforward",
+    )] + [("initialized", np.bool_)],
+    align=True,
+)  # fmt: skip
+
+
 class QuadcopterAutopilotState(NamedTuple):
-    """Integrators, derivative filters and the outer loop's output, for every drone."""
+    """Integrators, derivative filters and the outer loop's output, for every drone;
+    views of a record array of :data:`STATE_DTYPE`."""
 
     velocity_integral: np.ndarray  # (N, 3) m
     velocity_derivative: np.ndarray  # (N, 3) m/s², filtered (the measured acceleration)
@@ -77,5 +116,4 @@ class QuadcopterAutopilotState(NamedTuple):
 
     @classmethod
     def create(cls, n: int) -> QuadcopterAutopilotState:
-        vectors = [np.zeros((n, 3)) for _ in range(8)]
-        return cls(*vectors, initialized=np.zeros(n, dtype=np.bool_))
+        return record_views(cls, STATE_DTYPE, n)

@@ -15,9 +15,9 @@ and thrust limits, vertical first; the attitude set-point follows from the thrus
 direction and ψ (Lee et al., CDC 2010), plus (acceleration mode) the body-rate
 feed-forward of the drag's change.
 
-The helpers are functions of scalars and records only; :func:`outer_loop` alone reads
-and writes the autopilot's arrays (rule 4 of :mod:`aeroswarm.core.kernel`: helpers that
-took the state tuples made the whole tick about a tenth slower).
+The command, set-point and state arguments are drone ``i``'s records (rule 5 of
+:mod:`aeroswarm.core.kernel`); the helpers are functions of scalars and records only
+(rule 4: helpers that took the state tuples made the whole tick about a tenth slower).
 """
 
 from __future__ import annotations
@@ -29,11 +29,9 @@ import numpy as np
 from aeroswarm.control.pid import clip, dirty_derivative, integrate_with_antiwindup, sign
 from aeroswarm.control.quadcopter.cascade_state import (
     THRUST_HEADROOM,
-    QuadcopterAutopilotState,
-    QuadcopterSetpoint,
 )
 from aeroswarm.core.kernel import kernel
-from aeroswarm.vehicles.quadcopter.commands import AutopilotMode, QuadcopterCommand
+from aeroswarm.vehicles.quadcopter.commands import AutopilotMode
 from aeroswarm.vehicles.quadcopter.dynamics import ANGULAR_VELOCITY, POSITION, QUATERNION, VELOCITY
 from aeroswarm.vehicles.rotation import (
     quaternion_from_euler,
@@ -134,8 +132,8 @@ def _drag_rate_feedforward(quaternion, air, acceleration, speed, drag, b3, norm)
 
 @kernel(inline="always")
 def _integrate_velocity(
-    i, integral, horizontal, errors, acceleration, saturated_h, saturation_d, gain, limit,
-    gravity, dt,
+    integral, horizontal, errors, acceleration, saturated_h, saturation_d, gain, limit, gravity,
+    dt,
 ):  # fmt: skip
     """The velocity integrators (``integral``, (N, 3)): only near the set-point (large
     errors are transients, not bias) and never into a saturation, so no slow integral
@@ -145,21 +143,20 @@ def _integrate_velocity(
     if horizontal and error_n * error_n + error_e * error_e < band * band:
         limit_h = gravity * limit.tilt_max_tan / max(gain.velocity_integral_horizontal, 1e-9)
         for k in range(2):
-            integral[i, k] = integrate_with_antiwindup(
-                integral[i, k], errors[k], dt, sign(acceleration[k]) if saturated_h else 0.0,
+            integral[k] = integrate_with_antiwindup(
+                integral[k], errors[k], dt, sign(acceleration[k]) if saturated_h else 0.0,
                 limit_h,
             )  # fmt: skip
     if abs(error_d) < band:
-        integral[i, 2] = integrate_with_antiwindup(
-            integral[i, 2], error_d, dt, saturation_d,
+        integral[2] = integrate_with_antiwindup(
+            integral[2], error_d, dt, saturation_d,
             gravity / max(gain.velocity_integral_vertical, 1e-9),
         )  # fmt: skip
 
 
 @kernel(inline="always")
 def outer_loop(
-    i: int, x: np.ndarray, mode: int, command: QuadcopterCommand, params, gain, limit,
-    state: QuadcopterAutopilotState, setpoint: QuadcopterSetpoint, gravity: float,
+    x: np.ndarray, mode: int, command, params, gain, limit, state, setpoint, gravity: float,
     air_density: float, wind: tuple[float, float, float], dt: float,
 ) -> None:  # fmt: skip
     """Commands → desired attitude (``setpoint.attitude_quaternion``) and thrust vector.
@@ -175,20 +172,20 @@ def outer_loop(
 
     # The filtered acceleration (dirty derivative of the velocity); set-points cleared.
     velocity = (x[VELOCITY], x[VELOCITY + 1], x[VELOCITY + 2])
-    if not state.initialized[i]:
+    if not state.initialized:
         for k in range(3):
-            state.previous_velocity[i, k] = velocity[k]
-            state.previous_rate[i, k] = x[ANGULAR_VELOCITY + k]
-        state.initialized[i] = True
+            state.previous_velocity[k] = velocity[k]
+            state.previous_rate[k] = x[ANGULAR_VELOCITY + k]
+        state.initialized = True
     for k in range(3):
-        state.velocity_derivative[i, k] = dirty_derivative(
-            velocity[k], state.previous_velocity[i, k], state.velocity_derivative[i, k],
+        state.velocity_derivative[k] = dirty_derivative(
+            velocity[k], state.previous_velocity[k], state.velocity_derivative[k],
             gain.derivative_time_constant, dt,
         )  # fmt: skip
-        state.previous_velocity[i, k] = velocity[k]
-        setpoint.position_ned[i, k] = nan
-        setpoint.velocity_ned[i, k] = nan
-        state.rate_feedforward[i, k] = 0.0
+        state.previous_velocity[k] = velocity[k]
+        setpoint.position_ned[k] = nan
+        setpoint.velocity_ned[k] = nan
+        state.rate_feedforward[k] = 0.0
 
     # Body drag the model predicts on the air-relative velocity: thrust cancels it.
     air = (velocity[0] - wind[0], velocity[1] - wind[1], velocity[2] - wind[2])
@@ -201,40 +198,40 @@ def outer_loop(
                         gain.velocity_derivative_vertical)  # fmt: skip
     error_n = error_e = error_d = 0.0
     if mode == _ATTITUDE:  # altitude → vertical speed → vertical acceleration
-        vd_c = clip(-gain.position_vertical * (command.altitude[i] + x[POSITION + 2]),
+        vd_c = clip(-gain.position_vertical * (command.altitude + x[POSITION + 2]),
                     limit.speed_max_vertical)  # fmt: skip
-        setpoint.position_ned[i, 2] = -command.altitude[i]
-        setpoint.velocity_ned[i, 2] = vd_c
+        setpoint.position_ned[2] = -command.altitude
+        setpoint.velocity_ned[2] = vd_c
         error_d = vd_c - velocity[2]
         an_c = ae_c = nan
-        ad_c = _pid(error_d, kp_d, ki_d, kd_d, state.velocity_integral[i, 2], derivative[i, 2])
+        ad_c = _pid(error_d, kp_d, ki_d, kd_d, state.velocity_integral[2], derivative[2])
     elif mode == _ACCELERATION:
-        an_c = command.acceleration_ned[i, 0]
-        ae_c = command.acceleration_ned[i, 1]
-        ad_c = command.acceleration_ned[i, 2]
+        an_c = command.acceleration_ned[0]
+        ae_c = command.acceleration_ned[1]
+        ad_c = command.acceleration_ned[2]
     else:  # position → velocity → acceleration
         if mode == _POSITION:
             for k in range(3):
-                setpoint.position_ned[i, k] = command.position_ned[i, k]
+                setpoint.position_ned[k] = command.position_ned[k]
             target = command.position_ned
             velocity_c = _velocity_of_position(
-                target[i, 0] - x[POSITION], target[i, 1] - x[POSITION + 1],
-                target[i, 2] - x[POSITION + 2], gain, limit,
+                target[0] - x[POSITION], target[1] - x[POSITION + 1],
+                target[2] - x[POSITION + 2], gain, limit,
             )  # fmt: skip
         else:
-            velocity_c = (command.velocity_ned[i, 0], command.velocity_ned[i, 1],
-                          command.velocity_ned[i, 2])  # fmt: skip
+            velocity_c = (command.velocity_ned[0], command.velocity_ned[1],
+                          command.velocity_ned[2])  # fmt: skip
         velocity_c = _speed_limited(velocity_c[0], velocity_c[1], velocity_c[2], limit)
         for k in range(3):
-            setpoint.velocity_ned[i, k] = velocity_c[k]
+            setpoint.velocity_ned[k] = velocity_c[k]
         error_n, error_e = velocity_c[0] - velocity[0], velocity_c[1] - velocity[1]
         error_d = velocity_c[2] - velocity[2]
-        an_c = _pid(error_n, kp, ki, kd, state.velocity_integral[i, 0], derivative[i, 0])
-        ae_c = _pid(error_e, kp, ki, kd, state.velocity_integral[i, 1], derivative[i, 1])
-        ad_c = _pid(error_d, kp_d, ki_d, kd_d, state.velocity_integral[i, 2], derivative[i, 2])
-    setpoint.acceleration_ned[i, 0] = an_c
-    setpoint.acceleration_ned[i, 1] = ae_c
-    setpoint.acceleration_ned[i, 2] = ad_c
+        an_c = _pid(error_n, kp, ki, kd, state.velocity_integral[0], derivative[0])
+        ae_c = _pid(error_e, kp, ki, kd, state.velocity_integral[1], derivative[1])
+        ad_c = _pid(error_d, kp_d, ki_d, kd_d, state.velocity_integral[2], derivative[2])
+    setpoint.acceleration_ned[0] = an_c
+    setpoint.acceleration_ned[1] = ae_c
+    setpoint.acceleration_ned[2] = ad_c
 
     # Thrust vector (NED, N) for the desired acceleration within its limits, vertical
     # first; in attitude mode only its vertical part (the inner loop divides by the tilt).
@@ -244,9 +241,9 @@ def outer_loop(
         td, saturation_d = _vertical_thrust_limited(td, 0.0, thrust_budget)
         saturated_h = False
         tilt_max = limit.tilt_max
-        quaternion = quaternion_from_euler(clip(command.roll_pitch[i, 0], tilt_max),
-                                           clip(command.roll_pitch[i, 1], tilt_max),
-                                           command.yaw[i])  # fmt: skip
+        quaternion = quaternion_from_euler(clip(command.roll_pitch[0], tilt_max),
+                                           clip(command.roll_pitch[1], tilt_max),
+                                           command.yaw)  # fmt: skip
     else:
         tn = mass * (an_c + drag_per_mass * air[0])
         te = mass * (ae_c + drag_per_mass * air[1])
@@ -257,20 +254,20 @@ def outer_loop(
         if saturated_h:
             tn *= horizontal_max / horizontal
             te *= horizontal_max / horizontal
-        quaternion, b3, norm = _attitude_of_thrust(tn, te, td, command.yaw[i])
+        quaternion, b3, norm = _attitude_of_thrust(tn, te, td, command.yaw)
         # Not while the tilt limit pins the thrust direction.
         if mode == _ACCELERATION and speed > 1e-6 and drag_per_mass > 0.0 and not saturated_h:
-            acceleration = (derivative[i, 0], derivative[i, 1], derivative[i, 2])
+            acceleration = (derivative[0], derivative[1], derivative[2])
             rates = _drag_rate_feedforward(
                 (x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]), air,
                 acceleration, speed, mass * drag_per_mass, b3, norm,
             )  # fmt: skip
-            state.rate_feedforward[i, 0], state.rate_feedforward[i, 1] = rates
-    state.thrust_vector[i, 0], state.thrust_vector[i, 1], state.thrust_vector[i, 2] = tn, te, td
+            state.rate_feedforward[0], state.rate_feedforward[1] = rates
+    state.thrust_vector[0], state.thrust_vector[1], state.thrust_vector[2] = tn, te, td
     for k in range(4):
-        setpoint.attitude_quaternion[i, k] = quaternion[k]
+        setpoint.attitude_quaternion[k] = quaternion[k]
 
     if mode != _ACCELERATION:
-        _integrate_velocity(i, state.velocity_integral, mode != _ATTITUDE, (error_n, error_e,
+        _integrate_velocity(state.velocity_integral, mode != _ATTITUDE, (error_n, error_e,
                             error_d), (an_c, ae_c), saturated_h, saturation_d, gain, limit,
                             gravity, dt)  # fmt: skip

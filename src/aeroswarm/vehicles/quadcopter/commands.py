@@ -32,9 +32,25 @@ from aeroswarm.vehicles.commands import (
     CommandMode,
 )
 
+COMMAND_DTYPE = np.dtype(
+    [
+        ("yaw", np.float64),  # rad
+        ("position_ned", np.float64, (3,)),  # m
+        ("velocity_ned", np.float64, (3,)),  # m/s
+        ("acceleration_ned", np.float64, (3,)),  # m/s²
+        ("roll_pitch", np.float64, (2,)),  # rad
+        ("altitude", np.float64),  # m
+        ("rotors", np.float64, (4,)),  # normalised rotor speed, [0, 1]
+    ],
+    align=True,
+)
+"""One drone's commands as a record: what an autopilot's kernel reads (see
+:mod:`aeroswarm.core.kernel`, rule 5)."""
+
 
 class QuadcopterCommand(NamedTuple):
-    """Commands of a group (one row per drone); each mode reads its own fields."""
+    """Commands of a group (one row per drone); each mode reads its own fields. The
+    arrays are views of one record array of :data:`COMMAND_DTYPE` (``records``)."""
 
     yaw: np.ndarray  # (N,) rad
     position_ned: np.ndarray  # (N, 3) m
@@ -46,15 +62,14 @@ class QuadcopterCommand(NamedTuple):
 
     @classmethod
     def create(cls, n: int) -> QuadcopterCommand:
-        return cls(
-            yaw=np.zeros(n),
-            position_ned=np.zeros((n, 3)),
-            velocity_ned=np.zeros((n, 3)),
-            acceleration_ned=np.zeros((n, 3)),
-            roll_pitch=np.zeros((n, 2)),
-            altitude=np.zeros(n),
-            rotors=np.zeros((n, 4)),
-        )
+        """Zero commands for ``n`` drones, views of a new record array."""
+        records = np.zeros(n, dtype=COMMAND_DTYPE)
+        return cls(*(records[name] for name in cls._fields))
+
+    @property
+    def records(self) -> np.ndarray:
+        """The record array (N,) of :data:`COMMAND_DTYPE` the fields are views of."""
+        return self.yaw.base
 
 
 class AutopilotMode(IntEnum):

@@ -133,7 +133,8 @@ def _advance_drone(
         if instant_rotors:
             for j in range(4):
                 x[ROTOR_SPEED + j] = speed_command[j]
-        x_previous[:] = x
+        for j in range(STATE_SIZE):
+            x_previous[j] = x[j]
         integrate(
             x, speed_command, params, gravity, air_density, wind_n, wind_e, wind_d, dt, method, work
         )
@@ -141,10 +142,11 @@ def _advance_drone(
             x, x_previous, params, i, status.code, status.time, status.cause, status.value,
             (step + 1) * dt,
         )  # fmt: skip
-        for j in range(3):
-            state.acceleration_ned[i, j] = (x[VELOCITY + j] - x_previous[VELOCITY + j]) * inverse_dt
         if not alive:
             break
+    if n_steps > 0:  # the mean acceleration over the last step
+        for j in range(3):
+            state.acceleration_ned[i, j] = (x[VELOCITY + j] - x_previous[VELOCITY + j]) * inverse_dt
     store_state(state, i, x)
     return 1 if status.code[i] != initial_status else 0
 
