@@ -8,12 +8,24 @@ recording (positions of every drone and the ``static/`` obstacles).
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from aeroswarm.io.maps import obstacles_top
 from aeroswarm.io.plots import COLORS, _matplotlib
+from aeroswarm.io.raster import (
+    GREY_EDGE,
+    GREY_FILL,
+    INK,
+    TABLEAU,
+    WHITE,
+    TopFrame,
+    axes_background,
+    blend,
+    grey,
+    write_animation,
+)
 from aeroswarm.io.recorder import Recording
 
 GIF_FRAMES = 120  # at most, spread over the run
@@ -103,61 +115,89 @@ def swarm_plot(metrics_csv: Path, recording: Recording, path: Path, *, title: st
     return path
 
 
-def flight_gif(recording: Recording, path: Path, *, title: str = "", fps: int = 12) -> Path:
-    """``flight.gif``: the flock seen from above by a camera that follows its centre, with
-    the obstacles and a short tail behind each agent; an MP4 (H.264, with imageio-ffmpeg's
-    encoder) when ``path`` ends in ``.mp4``."""
-    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+@dataclass(frozen=True)
+class Camera:
+    """Where ``flight.gif`` looks: the recorded samples it shows (``frames``), the flock's
+    centre at each (F, 2) north, east in m, and the half-width of the view in m."""
 
-    plt = _matplotlib()
+    frames: np.ndarray
+    centres: np.ndarray
+    half: float
+
+
+def flight_camera(recording: Recording) -> Camera:
+    """A camera that follows the flock's centre, wide enough for 95 % of it at every
+    frame (strays may leave the view)."""
     time = recording.time
     frames = np.unique(np.linspace(0, time.size - 1, min(GIF_FRAMES, time.size)).astype(int))
+    horizontal = np.concatenate(
+        [
+            recording.group(group)["position_ned"][frames, :GIF_AGENTS, :2]
+            for group in recording.groups
+        ],
+        axis=1,
+    )
+    centres = np.nanmean(horizontal, axis=1)
+    offsets = np.linalg.norm(horizontal - centres[:, None], axis=2)
+    half = 1.3 * float(np.nanmax(np.nanpercentile(offsets, 95, axis=1))) + 10.0
+    return Camera(frames, centres, half)
+
+
+def _obstacles(frame: TopFrame, static: dict) -> None:
+    """Buildings (shaded by height, labelled when few), spheres and cylinders from above."""
+    buildings = static.get("buildings", np.zeros(0))
+    if buildings.size:
+        tallest = max(float(buildings["height"].max()), 1e-9)
+        shades = [grey(0.25 + 0.6 * height / tallest) for height in buildings["height"]]
+        round_ = buildings["radius"] > 0
+        boxes = buildings[~round_]
+        frame.boxes(boxes["north"], boxes["east"], boxes["half_length"], boxes["half_width"],
+                    [shade for shade, r in zip(shades, round_, strict=True) if not r])  # fmt: skip
+        towers = buildings[round_]
+        frame.circles(towers["north"], towers["east"], towers["radius"],
+                      [shade for shade, r in zip(shades, round_, strict=True) if r])  # fmt: skip
+        if len(buildings) <= 80:
+            for building in buildings:
+                colour = WHITE if building["height"] > 0.5 * tallest else INK
+                frame.label(building["north"], building["east"], f"{building['height']:.0f} m",
+                            7, colour)  # fmt: skip
+    shapes = [(row[0], row[1], row[3]) for row in static.get("spheres", ())]
+    shapes += [(row[0], row[1], row[2]) for row in static.get("cylinders", ())]
+    if shapes:
+        north, east, radius = np.array(shapes, dtype=np.float64).T
+        frame.circles(north, east, radius, GREY_FILL, GREY_EDGE)
+
+
+def flight_frames(recording: Recording, *, title: str = "") -> list:
+    """The frames of ``flight.gif`` (RGB images): the flock from above, camera on its
+    centre (:func:`flight_camera`), obstacles, a tail of ``TAIL_S`` behind each agent."""
+    time = recording.time
+    camera = flight_camera(recording)
     period = float(np.median(np.diff(time))) if time.size > 1 else 1.0
     tail = max(1, round(TAIL_S / period))
-    tracks = {
-        group: recording.group(group)["position_ned"][:, :GIF_AGENTS] for group in recording.groups
-    }
-    figure, axis = plt.subplots(figsize=(6.4, 6.4))
-    obstacles_top(axis, recording.static)
-    horizontal = np.concatenate([track[frames, :, :2] for track in tracks.values()], axis=1)
-    centres = np.nanmean(horizontal, axis=1)  # the camera follows the flock's centre
-    offsets = np.linalg.norm(horizontal - centres[:, None], axis=2)
-    half = 1.3 * np.nanmax(np.nanpercentile(offsets, 95, axis=1)) + 10.0  # strays may leave
-    axis.set_aspect("equal")
-    axis.set_xlabel("east [m]")
-    axis.set_ylabel("north [m]")
-    axis.grid(alpha=0.3)
-    size = 12 if max(t.shape[1] for t in tracks.values()) <= 200 else 3
-    dots, tails = [], []
-    for k, group in enumerate(tracks):
-        color = COLORS[k % len(COLORS)]
-        dots.append(axis.scatter([], [], s=size, color=color, zorder=3, label=group))
-        tails.append(axis.plot([], [], color=color, lw=0.8, alpha=0.6)[0])
-    label = axis.set_title("")
+    tracks = [recording.group(group)["position_ned"][:, :GIF_AGENTS] for group in recording.groups]
+    colours = [TABLEAU[COLORS[k % len(COLORS)]] for k in range(len(tracks))]
+    many = max(track.shape[1] for track in tracks) > 200
+    dot = 3.0 if many else 5.0  # px: matplotlib's scatter of s = 3 or 12 pt² with its edge
+    legend = list(zip(recording.groups, colours, strict=True)) if len(tracks) > 1 else []
+    background = axes_background("east [m]", "north [m]", legend)
+    frames = []
+    for index, sample in enumerate(camera.frames):
+        frame = TopFrame(*camera.centres[index], camera.half)
+        _obstacles(frame, recording.static)
+        for track, colour in zip(tracks, colours, strict=True):
+            recent = track[max(0, sample - tail) : sample + 1]
+            frame.polylines(recent[:, :, 0], recent[:, :, 1], 0.9, blend(colour, 0.6))
+        for track, colour in zip(tracks, colours, strict=True):
+            frame.discs(track[sample, :, 0], track[sample, :, 1], dot, colour)
+        stamp = f"t = {time[sample]:.1f} s"
+        frames.append(frame.image(background, [title, stamp]))
+    return frames
 
-    def draw(index: int):
-        frame = frames[index]
-        axis.set_xlim(centres[index, 1] - half, centres[index, 1] + half)
-        axis.set_ylim(centres[index, 0] - half, centres[index, 0] + half)
-        for dot, line, track in zip(dots, tails, tracks.values(), strict=True):
-            dot.set_offsets(track[frame][:, [1, 0]])
-            recent = track[max(0, frame - tail) : frame + 1]
-            gap = np.full((1, recent.shape[1], 3), np.nan)  # breaks the line between agents
-            lines = np.concatenate([recent, gap]).transpose(1, 0, 2).reshape(-1, 3)
-            line.set_data(lines[:, 1], lines[:, 0])
-        label.set_text(f"{title}\nt = {time[frame]:.1f} s" if title else f"t = {time[frame]:.1f} s")
-        return [*dots, *tails, label]
 
-    animation = FuncAnimation(figure, draw, frames=frames.size, blit=False)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix == ".mp4":
-        import imageio_ffmpeg
-        import matplotlib
-
-        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
-    else:
-        writer = PillowWriter(fps=fps)
-    animation.save(path, writer=writer, dpi=80)
-    plt.close(figure)
-    return path
+def flight_gif(recording: Recording, path: Path, *, title: str = "", fps: int = 12) -> Path:
+    """``flight.gif``: the flock seen from above by a camera that follows its centre, with
+    the obstacles and a short tail behind each agent (:func:`flight_frames`); an MP4
+    (H.264, with imageio-ffmpeg's encoder) when ``path`` ends in ``.mp4``."""
+    inks = [TABLEAU[COLORS[k % len(COLORS)]] for k in range(len(recording.groups))]
+    return write_animation(flight_frames(recording, title=title), path, fps, inks)
