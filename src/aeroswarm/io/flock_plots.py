@@ -108,7 +108,8 @@ def swarm_plot(metrics_csv: Path, recording: Recording, path: Path, *, title: st
     for axis in axes[1]:
         axis.set_xlabel("time [s]")
     figure.suptitle(title or "flock", fontsize=12)
-    figure.tight_layout()
+    # Fixed margins (room for the twin axes' labels): tight_layout costs a whole draw.
+    figure.subplots_adjust(left=0.055, right=0.945, bottom=0.07, top=0.92, wspace=0.3, hspace=0.12)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=100)
     plt.close(figure)

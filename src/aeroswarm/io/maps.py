@@ -117,7 +117,45 @@ def _obstacles_3d(axis, static: dict) -> None:
         )
 
 
+def _track_colors(color: str, count: int) -> np.ndarray:
+    """(count, 4) RGBA: the first drone's track stronger than the others'."""
+    from matplotlib.colors import to_rgba
+
+    colors = np.tile(to_rgba(color, 0.5), (count, 1))
+    colors[:1, 3] = 0.9
+    return colors
+
+
+def _drawn_points(axis) -> np.ndarray:
+    """(P, 2) data x, y of what ``axis`` shows: line and collection vertices (at most
+    about 20,000 of them, evenly taken) and the outlines of its patches."""
+    parts = [line.get_xydata() for line in axis.get_lines()]
+    parts += [np.concatenate(c.get_segments()) for c in axis.collections if c.get_segments()]
+    step = max(1, sum(map(len, parts)) // 20_000)
+    parts = [part[::step] for part in parts]
+    parts += [p.get_patch_transform().transform(p.get_path().vertices) for p in axis.patches]
+    return np.concatenate(parts) if parts else np.zeros((0, 2))
+
+
+def _quiet_corner(axis) -> str:
+    """The corner of ``axis`` where the fewest drawn points lie: where a legend hides the
+    least (matplotlib's ``loc="best"`` tests every vertex, seconds for many tracks)."""
+    points = _drawn_points(axis)
+    (x0, x1), (y0, y1) = axis.get_xlim(), axis.get_ylim()
+    u = (points[:, 0] - x0) / (x1 - x0)
+    v = (points[:, 1] - y0) / (y1 - y0)
+    counts = {
+        "upper right": np.count_nonzero((u > 0.6) & (v > 0.7)),
+        "upper left": np.count_nonzero((u < 0.4) & (v > 0.7)),
+        "lower left": np.count_nonzero((u < 0.4) & (v < 0.3)),
+        "lower right": np.count_nonzero((u > 0.6) & (v < 0.3)),
+    }
+    return min(counts, key=counts.get)
+
+
 def _top_view(axis, recording: Recording, max_tracks: int) -> None:
+    from matplotlib.collections import LineCollection
+
     static = recording.static
     obstacles_top(axis, static)
     for k, group in enumerate(recording.groups):
@@ -126,8 +164,6 @@ def _top_view(axis, recording: Recording, max_tracks: int) -> None:
         if tree is not None and len(tree) > 1:
             child = np.flatnonzero(parent >= 0)
             segments = np.stack([tree[child][:, [1, 0]], tree[parent[child]][:, [1, 0]]], axis=1)
-            from matplotlib.collections import LineCollection
-
             axis.add_collection(
                 LineCollection(segments, colors="tab:olive", lw=0.5, alpha=0.5, label="RRT tree")
             )
@@ -147,15 +183,12 @@ def _top_view(axis, recording: Recording, max_tracks: int) -> None:
             )
         positions = recording.group(group)["position_ned"]
         drawn = min(positions.shape[1], max_tracks)
-        for drone in range(drawn):
-            axis.plot(
-                positions[:, drone, 1],
-                positions[:, drone, 0],
-                color=color,
-                lw=1.2,
-                alpha=0.9 if drone == 0 else 0.5,
-                label=f"{group} track" if drone == 0 else None,
+        tracks = np.moveaxis(positions[:, :drawn][:, :, [1, 0]], 1, 0)  # (drone, time, 2)
+        axis.add_collection(
+            LineCollection(
+                tracks, colors=_track_colors(color, drawn), lw=1.2, label=f"{group} track"
             )
+        )
         first, last = positions[0, :drawn], positions[-1, :drawn]
         axis.plot(first[:, 1], first[:, 0], "o", color=color, ms=4, ls="none",
                   label="start" if k == 0 else None)  # fmt: skip
@@ -165,7 +198,8 @@ def _top_view(axis, recording: Recording, max_tracks: int) -> None:
     axis.set_xlabel("east [m]")
     axis.set_ylabel("north [m]")
     axis.grid(alpha=0.3)
-    axis.legend(fontsize=8, loc="best", framealpha=0.8)
+    axis.autoscale_view()
+    axis.legend(fontsize=8, loc=_quiet_corner(axis), framealpha=0.8)
 
 
 def _solid_boxes(axis, buildings: np.ndarray) -> None:
@@ -209,10 +243,12 @@ def map_plots(
     figure, axis = plt.subplots(figsize=(8.5, 8.5))
     _top_view(axis, recording, max_tracks)
     axis.set_title(title or "map", fontsize=11)
-    figure.tight_layout()
+    figure.subplots_adjust(left=0.09, right=0.98, bottom=0.06, top=0.96)  # no tight_layout: slow
     top = folder / "map.png"
     figure.savefig(top, dpi=110)
     plt.close(figure)
+
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
 
     figure = plt.figure(figsize=(9, 7.5))
     axis = figure.add_subplot(projection="3d")
@@ -222,15 +258,11 @@ def map_plots(
         if planned is not None:
             axis.plot(planned[:, 1], planned[:, 0], -planned[:, 2], "--", color="black", lw=1.0)
         positions = recording.group(group)["position_ned"]
-        for drone in range(min(positions.shape[1], max_tracks)):
-            axis.plot(
-                positions[:, drone, 1],
-                positions[:, drone, 0],
-                -positions[:, drone, 2],
-                color=color,
-                lw=1.1,
-                alpha=0.9 if drone == 0 else 0.5,
-            )
+        drawn = min(positions.shape[1], max_tracks)
+        tracks = np.moveaxis(positions[:, :drawn] * [1.0, 1.0, -1.0], 1, 0)[:, :, [1, 0, 2]]
+        axis.add_collection3d(Line3DCollection(tracks, colors=_track_colors(color, drawn), lw=1.1))
+        points = tracks.reshape(-1, 3)
+        axis.auto_scale_xyz(points[:, 0], points[:, 1], points[:, 2], had_data=k > 0)
     _obstacles_3d(axis, recording.static)
     if "spheres" in recording.static:
         axis.set_aspect("equal")  # round spheres
@@ -238,7 +270,7 @@ def map_plots(
     axis.set_ylabel("north [m]")
     axis.set_zlabel("altitude [m]")
     axis.set_title(title or "map", fontsize=11)
-    figure.tight_layout()
+    figure.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.97)
     three_d = folder / "map_3d.png"
     figure.savefig(three_d, dpi=110)
     plt.close(figure)
