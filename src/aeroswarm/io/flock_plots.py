@@ -181,18 +181,18 @@ def flight_frames(recording: Recording, *, title: str = "") -> list:
     many = max(track.shape[1] for track in tracks) > 200
     dot = 3.0 if many else 5.0  # px: matplotlib's scatter of s = 3 or 12 pt² with its edge
     legend = list(zip(recording.groups, colours, strict=True)) if len(tracks) > 1 else []
-    background = axes_background("east [m]", "north [m]", legend)
-    frames = []
+    background = axes_background("east [m]", "north [m]", title, legend)
+    frames, area = [], None
     for index, sample in enumerate(camera.frames):
-        frame = TopFrame(*camera.centres[index], camera.half)
+        frame = TopFrame(*camera.centres[index], camera.half, area)
+        area = frame.area
         _obstacles(frame, recording.static)
         for track, colour in zip(tracks, colours, strict=True):
             recent = track[max(0, sample - tail) : sample + 1]
             frame.polylines(recent[:, :, 0], recent[:, :, 1], 0.9, blend(colour, 0.6))
         for track, colour in zip(tracks, colours, strict=True):
             frame.discs(track[sample, :, 0], track[sample, :, 1], dot, colour)
-        stamp = f"t = {time[sample]:.1f} s"
-        frames.append(frame.image(background, [title, stamp]))
+        frames.append(frame.image(background, f"t = {time[sample]:.1f} s"))
     return frames
 
 

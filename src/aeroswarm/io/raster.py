@@ -50,21 +50,21 @@ def font(points: float, scale: int = 1) -> ImageFont.FreeTypeFont | ImageFont.Im
 
 
 @lru_cache(maxsize=1024)
-def _text_mask(text: str, points: float) -> Image.Image:
-    """``text`` at ``points`` pt as an ``L`` coverage mask, cut to its ink (tick labels
-    repeat from frame to frame)."""
-    face = font(points)
+def _text_mask(text: str, points: float, scale: int = 1) -> Image.Image:
+    """``text`` at ``points`` pt (× ``scale``) as an ``L`` coverage mask cut to its ink
+    (tick and building labels repeat from frame to frame)."""
+    face = font(points, scale)
     left, top, right, bottom = face.getbbox(text)
     mask = Image.new("L", (right - left, bottom - top), 0)
     ImageDraw.Draw(mask).text((-left, -top), text, fill=255, font=face)
     return mask
 
 
-def stamp(image: Image.Image, xy: tuple[float, float], text: str, points: float,
-          anchor: str, fill: Sequence[int] = INK) -> None:  # fmt: skip
+def put_text(image: Image.Image, xy: tuple[float, float], text: str, points: float,
+             anchor: str, fill: Sequence[int] = INK, scale: int = 1) -> None:  # fmt: skip
     """Draw ``text`` on ``image`` at ``xy`` (px) aligned by ``anchor``: its horizontal
     letter (``l``, ``m``, ``r``) and vertical one (``t``, ``m``, ``b``) for the ink's box."""
-    mask = _text_mask(text, points)
+    mask = _text_mask(text, points, scale)
     x = xy[0] - {"l": 0.0, "m": 0.5, "r": 1.0}[anchor[0]] * mask.width
     y = xy[1] - {"t": 0.0, "m": 0.5, "b": 1.0}[anchor[1]] * mask.height
     image.paste(tuple(fill), (round(x), round(y)), mask)
@@ -108,12 +108,17 @@ class TopFrame:
     :meth:`image` adds the axes' frame and title and returns the frame.
     """
 
-    def __init__(self, north: float, east: float, half: float) -> None:
+    def __init__(
+        self, north: float, east: float, half: float, area: Image.Image | None = None
+    ) -> None:
         self.north_top, self.east_left = north + half, east - half
         self.metres = 2.0 * half
         self.scale = BOX * SUPERSAMPLE / self.metres  # px per m, drawing scale
-        self.area = Image.new("RGB", (BOX * SUPERSAMPLE, BOX * SUPERSAMPLE), WHITE)
+        side = BOX * SUPERSAMPLE
+        self.area = area or Image.new("RGB", (side, side), WHITE)  # a finished frame's, reused
         self.draw = ImageDraw.Draw(self.area)
+        if area is not None:
+            self.draw.rectangle((0, 0, side, side), fill=WHITE)
         self._grid()
 
     def pixel(self, north: np.ndarray, east: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -164,30 +169,37 @@ class TopFrame:
     def label(self, north: float, east: float, text: str, points: float, fill) -> None:
         """``text`` centred on a point (m)."""
         x, y = self._area_xy(north, east)
-        face = font(points, SUPERSAMPLE)
-        self.draw.text((float(x), float(y)), text, fill=fill, font=face, anchor="mm")
+        if 0 <= x <= self.area.width and 0 <= y <= self.area.height:
+            put_text(self.area, (float(x), float(y)), text, points, "mm", fill, SUPERSAMPLE)
 
     def discs(self, north: np.ndarray, east: np.ndarray, diameter_px: float, fill) -> None:
         """Dots of ``diameter_px`` (frame pixels) at points (m); non-finite ones skipped."""
         x, y = self._area_xy(north, east)
-        keep = np.isfinite(x) & np.isfinite(y)
         r = 0.5 * diameter_px * SUPERSAMPLE
-        for cx, cy in zip(x[keep], y[keep], strict=True):
-            self.draw.ellipse((cx - r, cy - r, cx + r, cy + r), fill=fill)
+        side = self.area.width + r
+        keep = (x > -r) & (x < side) & (y > -r) & (y < side)  # in view, and finite
+        boxes = np.column_stack([x[keep] - r, y[keep] - r, x[keep] + r, y[keep] + r])
+        for box in boxes.tolist():
+            self.draw.ellipse(box, fill=fill)
 
     def polylines(self, north: np.ndarray, east: np.ndarray, width_px: float, fill) -> None:
         """One line per column of (K, N) ``north``, ``east`` (m), broken at non-finite points."""
         x, y = self._area_xy(north, east)
         width = max(1, round(width_px * SUPERSAMPLE))
-        for column in range(x.shape[1]):
-            points = np.column_stack([x[:, column], y[:, column]])
-            points = points[np.isfinite(points).all(axis=1)]
-            if len(points) > 1:
-                self.draw.line(points.ravel().tolist(), fill=fill, width=width)
+        points = np.stack([x, y], axis=-1).transpose(1, 0, 2)  # (N, K, 2)
+        whole = np.isfinite(points).all(axis=(1, 2))
+        lines = list(points[whole].reshape(int(whole.sum()), -1).tolist())
+        for track in points[~whole]:  # split where a point is missing
+            finite = np.isfinite(track).all(axis=1)
+            runs = np.split(track, np.flatnonzero(~finite))
+            lines += [run[np.isfinite(run).all(axis=1)].ravel().tolist() for run in runs]
+        for line in lines:
+            if len(line) > 2:
+                self.draw.line(line, fill=fill, width=width)
 
-    def image(self, background: Image.Image, title: Sequence[str]) -> Image.Image:
+    def image(self, background: Image.Image, stamp: str) -> Image.Image:
         """The finished frame: the plot area in ``background`` (see :func:`axes_background`),
-        its frame, ticks and tick labels, and the ``title`` lines above it."""
+        its frame, ticks and tick labels, and ``stamp`` as the title's last line."""
         frame = background.copy()
         frame.paste(self.area.reduce(SUPERSAMPLE), (LEFT, TOP))
         draw = ImageDraw.Draw(frame)
@@ -198,43 +210,56 @@ class TopFrame:
         x, y = self.pixel(np.zeros_like(east), east)[0], self.pixel(north, np.zeros_like(north))[1]
         for value, px in zip(east, np.round(x - 0.5), strict=True):
             draw.line([(px, bottom), (px, bottom + tick)], fill=INK)
-            stamp(frame, (px, bottom + tick + 5), tick_label(value, east_step), 10, "mt")
+            put_text(frame, (px, bottom + tick + 5), tick_label(value, east_step), 10, "mt")
         for value, py in zip(north, np.round(y - 0.5), strict=True):
             draw.line([(LEFT - tick - 1, py), (LEFT - 1, py)], fill=INK)
-            stamp(frame, (LEFT - tick - 5, py), tick_label(value, north_step), 10, "rm")
-        lines = [line for line in title if line]
-        for k, line in enumerate(lines):
-            baseline = TOP - 6 * POINT - (len(lines) - 1 - k) * 15 * POINT
-            draw.text((LEFT + BOX / 2, baseline), line, fill=INK, font=font(12), anchor="ms")
+            put_text(frame, (LEFT - tick - 5, py), tick_label(value, north_step), 10, "rm")
+        draw.text((LEFT + BOX / 2, _baseline(0)), stamp, fill=INK, font=font(12), anchor="ms")
         return frame
 
 
+def _baseline(above: int) -> float:
+    """The baseline (px) of the title's line ``above`` lines over its last."""
+    return TOP - 6 * POINT - above * 15 * POINT
+
+
 def axes_background(
-    xlabel: str, ylabel: str, legend: Sequence[tuple[str, tuple]] = ()
+    xlabel: str, ylabel: str, title: str = "", legend: Sequence[tuple[str, tuple]] = ()
 ) -> Image.Image:
-    """The parts of a :class:`TopFrame` that stay: axis labels and a legend of dots."""
+    """The parts of a :class:`TopFrame` that stay: axis labels, the ``title`` (its
+    lines above the line of each frame's stamp) and a legend of dots."""
     image = Image.new("RGB", (SIZE, SIZE), WHITE)
     draw = ImageDraw.Draw(image)
-    stamp(image, (LEFT + BOX / 2, TOP + BOX + 24), xlabel, 10, "mt")
+    lines = title.splitlines()
+    for k, line in enumerate(lines):
+        baseline = _baseline(len(lines) - k)
+        draw.text((LEFT + BOX / 2, baseline), line, fill=INK, font=font(12), anchor="ms")
+    put_text(image, (LEFT + BOX / 2, TOP + BOX + 24), xlabel, 10, "mt")
     mask = _text_mask(ylabel, 10).rotate(90, expand=True)
     image.paste(INK, (LEFT - 44, round(TOP + BOX / 2 - mask.height / 2)), mask)
     for k, (text, colour) in enumerate(legend):
         x, y = LEFT + BOX - 10, TOP + 12 + 14 * k
-        stamp(image, (x - 8, y), text, 9, "rm")
+        put_text(image, (x - 8, y), text, 9, "rm")
         draw.ellipse((x - 3, y - 3, x + 3, y + 3), fill=colour)
     return image
 
 
 def palette(inks: Sequence[Sequence[int]], under: Sequence[int] = GREY_FILL) -> np.ndarray:
-    """(C, 3) uint8 colours for GIF frames, C <= 256: 64 greys (text, grid, obstacles,
-    buildings) and, for each of the ``inks``, its blends with white and with the
-    obstacles' grey (the smoothed edges of what was drawn). White, black and each ink
-    are in it exactly."""
-    colours = [(round(255 * v),) * 3 for v in np.linspace(0.0, 1.0, 64)]
+    """(C, 3) uint8 colours for GIF frames, C <= 256: first the pure colours drawn (white,
+    black, the grid, the obstacles' greys, the ``inks``), then 64 greys (text, buildings)
+    and, for each ink, its blends with white and with ``under`` (smoothed edges)."""
+    colours = [WHITE, INK, GRID, GREY_FILL, GREY_EDGE, *map(tuple, inks)]
+    colours += [(round(255 * v),) * 3 for v in np.linspace(0.0, 1.0, 64)]
     for ink in inks:
         colours += [blend(ink, a) for a in np.linspace(1 / 24, 1.0, 24)]
         colours += [blend(ink, a, under) for a in np.linspace(1 / 8, 7 / 8, 7)]
     return np.array(list(dict.fromkeys(colours))[:256], dtype=np.uint8)
+
+
+def _cell(rgb: np.ndarray) -> np.ndarray:
+    """The 15-bit cell of RGB colours (..., 3): 5 bits per channel."""
+    rgb = np.asarray(rgb).astype(np.uint16) >> 3
+    return (rgb[..., 0] << 10) | (rgb[..., 1] << 5) | rgb[..., 2]
 
 
 @lru_cache(maxsize=8)
@@ -244,12 +269,16 @@ def _lookup(colours: bytes) -> np.ndarray:
     grid = np.stack(np.meshgrid(level, level, level, indexing="ij"), axis=-1).reshape(-1, 3)
     ink = np.frombuffer(colours, dtype=np.uint8).reshape(-1, 3).astype(np.float32)
     distance = (ink**2).sum(axis=1)[None, :] - 2.0 * grid @ ink.T  # + |grid|², the same
-    return distance.argmin(axis=1).astype(np.uint8)
+    lookup = distance.argmin(axis=1).astype(np.uint8)
+    own = _cell(ink.astype(np.uint8))
+    lookup[own[::-1]] = np.arange(own.size, dtype=np.uint8)[::-1]  # the first colours exact
+    return lookup
 
 
 def nearest_lookup(colours: np.ndarray) -> np.ndarray:
     """(32768,) palette indices: for each RGB colour cut to 5 bits per channel, the
-    index of the nearest of ``colours`` to it (its bits repeated, so 0 and 255 stay)."""
+    index of the nearest of ``colours`` to it (its bits repeated, so 0 and 255 stay),
+    except that each colour's own cell gives it (the earlier one where two share one)."""
     return _lookup(np.ascontiguousarray(colours, dtype=np.uint8).tobytes())
 
 
