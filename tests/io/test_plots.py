@@ -61,3 +61,19 @@ def test_the_map_marks_where_the_drones_start_and_end(flock_run, saved_figures, 
     final = recording.group()["position_ned"][-1]
     north = np.asarray(ends.get_ydata(), dtype=float)
     assert np.allclose(north, final[: north.size, 0])
+
+
+def test_the_map_legend_sits_where_no_track_passes(flock_run, saved_figures, tmp_path):
+    recording = Recording.load(flock_run / "recording.h5")
+    map_plots(recording, tmp_path)
+    top = saved_figures[0].axes[0]
+    box = top.get_legend().get_window_extent()
+    positions = recording.group()["position_ned"][:, :25]
+    points = top.transData.transform(positions[:, :, [1, 0]].reshape(-1, 2))
+    inside = (
+        (points[:, 0] > box.x0)
+        & (points[:, 0] < box.x1)
+        & (points[:, 1] > box.y0)
+        & (points[:, 1] < box.y1)
+    )
+    assert not inside.any()

@@ -168,7 +168,8 @@ def _save(plt, figure, path: Path, title: str, estimated: bool) -> Path:
     legend = "solid: true   dashed: commanded / set-point"
     figure.text(0.99, 0.005, legend + ("   green: estimated" if estimated else ""),
                 ha="right", fontsize=8, color="0.4")  # fmt: skip
-    figure.tight_layout(rect=(0, 0.01, 1, 0.97))
+    # Fixed margins (room for the twin axes' labels): tight_layout costs a whole draw.
+    figure.subplots_adjust(left=0.055, right=0.96, bottom=0.065, top=0.935, wspace=0.2, hspace=0.17)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=110)
     plt.close(figure)
