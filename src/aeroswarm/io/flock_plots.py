@@ -181,7 +181,7 @@ def flight_frames(recording: Recording, *, title: str = "") -> list:
     many = max(track.shape[1] for track in tracks) > 200
     dot = 3.0 if many else 5.0  # px: matplotlib's scatter of s = 3 or 12 pt² with its edge
     legend = list(zip(recording.groups, colours, strict=True)) if len(tracks) > 1 else []
-    background = axes_background("east [m]", "north [m]", title, legend)
+    background = axes_background("east [m]", "north [m]", title)
     frames, area = [], None
     for index, sample in enumerate(camera.frames):
         frame = TopFrame(*camera.centres[index], camera.half, area)
@@ -192,6 +192,7 @@ def flight_frames(recording: Recording, *, title: str = "") -> list:
             frame.polylines(recent[:, :, 0], recent[:, :, 1], 0.9, blend(colour, 0.6))
         for track, colour in zip(tracks, colours, strict=True):
             frame.discs(track[sample, :, 0], track[sample, :, 1], dot, colour)
+        frame.legend(legend)
         frames.append(frame.image(background, f"t = {time[sample]:.1f} s"))
     return frames
 

@@ -197,6 +197,20 @@ class TopFrame:
             if len(line) > 2:
                 self.draw.line(line, fill=fill, width=width)
 
+    def legend(self, entries: Sequence[tuple[str, Sequence[int]]]) -> None:
+        """A legend of dots in the plot area's top-right corner: (label, colour) each."""
+        if not entries:
+            return
+        s, row = SUPERSAMPLE, 14 * SUPERSAMPLE
+        width = max(_text_mask(text, 9, s).width for text, _ in entries) + 26 * s
+        right, top = self.area.width - 6 * s, 6 * s
+        box = (right - width, top, right, top + row * len(entries) + 6 * s)
+        self.draw.rectangle(box, fill=WHITE, outline=(204, 204, 204), width=s)
+        for k, (text, colour) in enumerate(entries):
+            x, y = right - width + 10 * s, top + 3 * s + row * k + row / 2
+            self.draw.ellipse((x - 3 * s, y - 3 * s, x + 3 * s, y + 3 * s), fill=tuple(colour))
+            put_text(self.area, (x + 8 * s, y), text, 9, "lm", INK, s)
+
     def image(self, background: Image.Image, stamp: str) -> Image.Image:
         """The finished frame: the plot area in ``background`` (see :func:`axes_background`),
         its frame, ticks and tick labels, and ``stamp`` as the title's last line."""
@@ -223,11 +237,9 @@ def _baseline(above: int) -> float:
     return TOP - 6 * POINT - above * 15 * POINT
 
 
-def axes_background(
-    xlabel: str, ylabel: str, title: str = "", legend: Sequence[tuple[str, tuple]] = ()
-) -> Image.Image:
-    """The parts of a :class:`TopFrame` that stay: axis labels, the ``title`` (its
-    lines above the line of each frame's stamp) and a legend of dots."""
+def axes_background(xlabel: str, ylabel: str, title: str = "") -> Image.Image:
+    """The parts of a :class:`TopFrame` that stay: axis labels and the ``title`` (its
+    lines above the line of each frame's stamp)."""
     image = Image.new("RGB", (SIZE, SIZE), WHITE)
     draw = ImageDraw.Draw(image)
     lines = title.splitlines()
@@ -237,10 +249,6 @@ def axes_background(
     put_text(image, (LEFT + BOX / 2, TOP + BOX + 24), xlabel, 10, "mt")
     mask = _text_mask(ylabel, 10).rotate(90, expand=True)
     image.paste(INK, (LEFT - 44, round(TOP + BOX / 2 - mask.height / 2)), mask)
-    for k, (text, colour) in enumerate(legend):
-        x, y = LEFT + BOX - 10, TOP + 12 + 14 * k
-        put_text(image, (x - 8, y), text, 9, "rm")
-        draw.ellipse((x - 3, y - 3, x + 3, y + 3), fill=colour)
     return image
 
 
