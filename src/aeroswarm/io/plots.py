@@ -163,13 +163,15 @@ def state_plot(
     return _save(plt, figure, path, title or "State of drone 0", "estimate/position_ned" in fields)
 
 
-def _save(plt, figure, path: Path, title: str, estimated: bool) -> Path:
+def _save(plt, figure, path: Path, title: str, estimated: bool, twins: bool = False) -> Path:
     figure.suptitle(title, fontsize=12)
     legend = "solid: true   dashed: commanded / set-point"
     figure.text(0.99, 0.005, legend + ("   green: estimated" if estimated else ""),
                 ha="right", fontsize=8, color="0.4")  # fmt: skip
-    # Fixed margins (room for the twin axes' labels): tight_layout costs a whole draw.
-    figure.subplots_adjust(left=0.055, right=0.96, bottom=0.065, top=0.935, wspace=0.2, hspace=0.17)
+    # Fixed margins (room for twin axes' labels): tight_layout costs a whole draw.
+    right, wspace = (0.93, 0.32) if twins else (0.985, 0.14)
+    figure.subplots_adjust(left=0.055, right=right, bottom=0.065, top=0.935, wspace=wspace,
+                           hspace=0.17)  # fmt: skip
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -286,4 +288,4 @@ def aircraft_state_plot(
     for axis in axes[2]:
         axis.set_xlabel("time [s]")
     estimated = "estimate/position_ned" in fields
-    return _save(plt, figure, path, title or f"State of aircraft {drone}", estimated)
+    return _save(plt, figure, path, title or f"State of aircraft {drone}", estimated, twins=True)
