@@ -2,7 +2,9 @@
 
 The measures come from a run folder's ``metrics.csv`` (one row per metrics sample, the
 columns of :func:`aeroswarm.swarm.metrics.swarm_metrics`), the flight from the
-recording (positions of every drone and the ``static/`` obstacles).
+recording (positions of every drone and the ``static/`` obstacles). The GIF's frames
+are drawn straight into pixels (:mod:`aeroswarm.io.raster`): a matplotlib figure
+redrawn per frame took seconds per hundred frames.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 from aeroswarm.io.plots import COLORS, _matplotlib
 from aeroswarm.io.raster import (
@@ -169,7 +172,7 @@ def _obstacles(frame: TopFrame, static: dict) -> None:
         frame.circles(north, east, radius, GREY_FILL, GREY_EDGE)
 
 
-def flight_frames(recording: Recording, *, title: str = "") -> list:
+def flight_frames(recording: Recording, *, title: str = "") -> list[Image.Image]:
     """The frames of ``flight.gif`` (RGB images): the flock from above, camera on its
     centre (:func:`flight_camera`), obstacles, a tail of ``TAIL_S`` behind each agent."""
     time = recording.time

@@ -104,8 +104,9 @@ class TopFrame:
     """One frame of a top view of the ground within ``half`` m of a centre (m, NED).
 
     Draw into the plot area with :meth:`discs`, :meth:`polylines`, :meth:`circles`,
-    :meth:`boxes` and :meth:`label` (metres in, clipped to the area), then
-    :meth:`image` adds the axes' frame and title and returns the frame.
+    :meth:`boxes`, :meth:`label` (metres in, clipped to the area) and :meth:`legend`,
+    then :meth:`image` adds the axes' frame, ticks and time stamp and returns the frame.
+    ``area``, the plot area of a finished frame, is drawn over again (no new image).
     """
 
     def __init__(
@@ -115,9 +116,10 @@ class TopFrame:
         self.metres = 2.0 * half
         self.scale = BOX * SUPERSAMPLE / self.metres  # px per m, drawing scale
         side = BOX * SUPERSAMPLE
-        self.area = area or Image.new("RGB", (side, side), WHITE)  # a finished frame's, reused
+        reused = area is not None  # a finished frame's area, drawn over again
+        self.area = area if reused else Image.new("RGB", (side, side), WHITE)
         self.draw = ImageDraw.Draw(self.area)
-        if area is not None:
+        if reused:
             self.draw.rectangle((0, 0, side, side), fill=WHITE)
         self._grid()
 
