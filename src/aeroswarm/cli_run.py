@@ -59,12 +59,15 @@ class RunSignals:
 def run_with_progress(
     planned: PlannedRun, signals: RunSignals, console: Console, *, quiet: bool
 ) -> RunResult:
-    """Run ``planned`` with a progress bar (none when ``quiet``) and the compile status."""
+    """Run ``planned`` with a progress bar (none when ``quiet``) and the compile status,
+    after the line that says which drones are recorded when not all of them are."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from aeroswarm.core.kernel import CompileWatch
     from aeroswarm.scenarios.run_folder import run_to_folder
 
+    if planned.recording_notice:
+        console.print(planned.recording_notice, soft_wrap=True)
     count = planned.sim.drones  # every group, mixed fleets included
     title = f"{planned.name} ({count} drone{'s' * (count > 1)})"
     if quiet:

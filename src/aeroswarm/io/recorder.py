@@ -1,97 +1,41 @@
 """Recording: every group's arrays sampled at the recorder rate, in memory or to HDF5.
 
-File layout (``recording.h5``)::
-
-    /time                         (T,)        s
-    /<group>/position_ned         (T, N, 3)   m
-    /<group>/velocity_ned         (T, N, 3)   m/s
-    /<group>/acceleration_ned     (T, N, 3)   m/s²
-    /<group>/attitude_euler       (T, N, 3)   rad (roll, pitch, yaw)
-    /<group>/status               (T, N)      0 flying, 1 landed, 2 crashed, 3 diverged
-    /<group>/command/<field>      the commands the mode reads (e.g. velocity_ned, yaw)
-    /<group>/setpoint/<field>     the autopilot's internal set-points (NaN = unused)
-    /<group>/rotor_command, rotor_speed     actuators (quadcopters)
-    /static/<name>                scenario geometry that does not change (buildings, waypoints…)
+The layout of ``recording.h5`` is in :mod:`aeroswarm.io.recording`. By default
+(``drones="auto"``) every drone of a group is recorded up to ``AUTO_DRONES``, and above
+that the first ``AUTO_DRONES``; every group's aggregates (centroid, spread, mean
+velocity, status counts…) cover all its drones either way. ``"all"`` records everyone,
+an int the first ones; ``dtype="float32"`` halves the floating-point fields.
 
 Samples are buffered in blocks and each block is appended and flushed to the file,
 so an interrupted run keeps everything up to its last block; ``close`` writes the rest.
+Datasets are chunked (about ``CHUNK_BYTES`` a chunk, split along the drones when a
+block of samples is larger) and compressed with LZF.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
+from aeroswarm.io.aggregates import AGGREGATES, aggregate_sample
+from aeroswarm.io.recording import ATTRIBUTES, Recording
 from aeroswarm.version import __version__
 
 if TYPE_CHECKING:
     from aeroswarm.core.simulation import Simulation
 
+__all__ = ["AUTO_DRONES", "Recorder", "Recording", "recorded_drones", "recording_bytes"]
+
 BLOCK_BYTES = 1 << 20  # target size of one buffered block per field
+CHUNK_BYTES = 1 << 20  # target size of one chunk of a dataset (before compression)
+AUTO_DRONES = 1000  # drones="auto" records every drone of a group up to this many
+COMPRESSION = "lzf"  # fast: about as fast as writing raw data (measured in issue 15)
 
-
-class Recording:
-    """Read access to a recording: ``time``, per-group fields and ``static`` geometry."""
-
-    def __init__(
-        self,
-        time: np.ndarray,
-        groups: dict[str, dict[str, np.ndarray]],
-        attributes: dict[str, dict[str, Any]],
-        static: dict[str, np.ndarray] | None = None,
-    ) -> None:
-        self.time = time
-        self.groups = groups
-        self.attributes = attributes
-        self.static = static or {}
-
-    def group(self, name: str | None = None) -> dict[str, np.ndarray]:
-        """Fields of group ``name`` (default: the first group)."""
-        if name is None:
-            name = next(iter(self.groups))
-        return self.groups[name]
-
-    @classmethod
-    def load(cls, path: str | Path) -> Recording:
-        """Read a ``recording.h5`` fully into memory."""
-        import h5py
-
-        groups: dict[str, dict[str, np.ndarray]] = {}
-        attributes: dict[str, dict[str, Any]] = {}
-        static: dict[str, np.ndarray] = {}
-        with h5py.File(path, "r") as file:
-            time = file["time"][()]
-            if "static" in file:
-                file["static"].visititems(
-                    lambda key, item: (
-                        static.__setitem__(key, item[()])
-                        if isinstance(item, h5py.Dataset)
-                        else None
-                    )
-                )
-            for name, node in file.items():
-                if not isinstance(node, h5py.Group) or name == "static":
-                    continue
-                fields: dict[str, np.ndarray] = {}
-                node.visititems(
-                    lambda key, item, f=fields: (
-                        f.__setitem__(key, item[()]) if isinstance(item, h5py.Dataset) else None
-                    )
-                )
-                groups[name] = fields
-                attributes[name] = {key: _plain(value) for key, value in node.attrs.items()}
-            attributes["/"] = {key: _plain(value) for key, value in file.attrs.items()}
-        return cls(time, groups, attributes, static)
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, bytes):
-        return value.decode()
-    return value
+Drones = int | Literal["all", "auto"]
+Dtype = Literal["float64", "float32"]
 
 
 class _MemorySink:
@@ -122,18 +66,26 @@ class _HDF5Sink:
         self.file = h5py.File(path, "w")
 
     def set_attributes(self, node: str, attributes: dict[str, Any]) -> None:
+        """Scalars and texts as HDF5 attributes; arrays (per-drone metadata, which can
+        exceed an attribute's 64 KiB) as datasets under ``<node>/attributes``."""
         target = self.file if node == "/" else self.file.require_group(node)
         for key, value in attributes.items():
-            target.attrs[key] = value
+            if isinstance(value, np.ndarray) and value.ndim > 0 and node != "/":
+                self.file.create_dataset(f"{node}/{ATTRIBUTES}/{key}", data=value)
+            else:
+                target.attrs[key] = value
 
     def write_static(self, name: str, array: np.ndarray) -> None:
         self.file.create_dataset(f"static/{name}", data=array)
 
     def append(self, key: str, block: np.ndarray) -> None:
         if key not in self.file:
-            chunk = (max(1, block.shape[0]), *block.shape[1:])
             self.file.create_dataset(
-                key, data=block, maxshape=(None, *block.shape[1:]), chunks=chunk
+                key,
+                data=block,
+                maxshape=(None, *block.shape[1:]),
+                chunks=_chunks(block.shape, block.dtype.itemsize),
+                compression=COMPRESSION,
             )
             return
         dataset = self.file[key]
@@ -148,30 +100,82 @@ class _HDF5Sink:
         self.file.close()
 
 
-def _recorded_drones(sim: Simulation, drones: int | Literal["all"]) -> dict[str, int]:
-    return {
-        name: group.n if drones == "all" else min(int(drones), group.n)
-        for name, group in sim.groups.items()
-    }
+def _chunks(shape: tuple[int, ...], itemsize: int) -> tuple[int, ...]:
+    """A block's samples in one chunk of at most about ``CHUNK_BYTES`` (fewer drones in it
+    when the block is larger): (samples, drones, …)."""
+    rows = max(1, shape[0])
+    if len(shape) == 1:
+        return (rows,)
+    inner = int(np.prod(shape[2:], dtype=np.int64)) * itemsize
+    most = max(1, CHUNK_BYTES // max(rows * inner, 1))
+    pieces = max(1, -(-shape[1] // most))  # as many chunks as needed, of even sizes
+    return (rows, max(1, -(-shape[1] // pieces)), *shape[2:])
+
+
+def recorded_drones(groups: Mapping[str, Any], drones: Drones = "auto") -> dict[str, int]:
+    """How many drones (the first ones) of each group a recorder with ``drones`` records."""
+    if drones == "all":
+        return {name: group.n for name, group in groups.items()}
+    limit = AUTO_DRONES if drones == "auto" else int(drones)
+    return {name: min(limit, group.n) for name, group in groups.items()}
+
+
+def recording_notice(groups: Mapping[str, Any], drones: Drones = "auto") -> str | None:
+    """The line that says which drones are recorded, when not all of them are (else None)."""
+    recorded = recorded_drones(groups, drones)
+    if all(recorded[name] == group.n for name, group in groups.items()):
+        return None
+    parts = ", ".join(f"{recorded[name]:,} of {group.n:,} {name}" for name, group in groups.items())
+    return (
+        f"recording the first {parts} (and every group's aggregates); "
+        "recording.drones: all records everyone"
+    )
+
+
+def _recorded_dtype(dtype: np.dtype, recorded: Dtype) -> np.dtype:
+    return np.dtype(recorded) if np.issubdtype(dtype, np.floating) else dtype
+
+
+def _sample_bytes(array: np.ndarray, drones: int, dtype: Dtype) -> int:
+    """Bytes of one sample of ``drones`` rows of the field ``array`` (N, …) as recorded."""
+    return drones * array[:1].size * _recorded_dtype(array.dtype, dtype).itemsize
 
 
 def recording_bytes(
-    sim: Simulation, rate_hz: float, duration_s: float, drones: int | Literal["all"] = "all"
+    sim: Simulation,
+    rate_hz: float,
+    duration_s: float,
+    drones: Drones = "auto",
+    dtype: Dtype = "float64",
 ) -> int:
     """The size [bytes] of the arrays a :class:`Recorder` of ``sim`` writes in
-    ``duration_s`` [s] at ``rate_hz`` [Hz]: recorded drones × fields × samples × their
-    item size (HDF5 adds a few kilobytes)."""
-    samples = int(duration_s * rate_hz) + 2  # the first sample, and the last one at the end
-    recorded = _recorded_drones(sim, drones)
+    ``duration_s`` [s] at ``rate_hz`` [Hz], before compression: samples × (the recorded
+    drones' fields + the aggregates) + the per-drone attributes (HDF5 adds a few
+    kilobytes; LZF makes the file smaller)."""
+    period = sim.clock.period(rate_hz, "rates.record_hz")
+    samples = sim.clock.steps(duration_s) // period + 1  # at t = 0 and every period after
+    recorded = recorded_drones(sim.groups, drones)
     per_sample = 8  # the time
+    fixed = 0
     for name, group in sim.groups.items():
         for array in group.record_fields().values():
-            per_sample += recorded[name] * array[:1].nbytes
-    return samples * per_sample
+            per_sample += (
+                recorded[name] * array[:1].size * _recorded_dtype(array.dtype, dtype).itemsize
+            )
+        for shape, floating in AGGREGATES.values():
+            per_sample += int(np.prod(shape, dtype=np.int64)) * (
+                np.dtype(dtype).itemsize if floating else np.dtype(np.int32).itemsize
+            )
+        fixed += sum(
+            value.nbytes
+            for value in group.record_attributes().values()
+            if isinstance(value, np.ndarray) and value.ndim > 0
+        )
+    return samples * per_sample + fixed
 
 
 class Recorder:
-    """A stage that samples every group's ``record_fields()`` at ``rate_hz``."""
+    """A stage that samples every group's ``record_fields()`` and aggregates at ``rate_hz``."""
 
     name = "recorder"
 
@@ -181,7 +185,8 @@ class Recorder:
         rate_hz: float,
         *,
         path: str | Path | None = None,
-        drones: int | Literal["all"] = "all",
+        drones: Drones = "auto",
+        dtype: Dtype = "float64",
         attributes: dict[str, Any] | None = None,
     ) -> None:
         """``attributes``: scalars and texts for the file's root (the scenario, its seed
@@ -193,11 +198,11 @@ class Recorder:
         self._count = 0
         self._filled = 0
         self._closed = False
-        self._recorded = _recorded_drones(sim, drones)
-        self._groups = list(sim.groups.values())
+        self._recorded = recorded_drones(sim.groups, drones)
+        self._groups = dict(sim.groups)
         sample = {name: group.record_fields() for name, group in sim.groups.items()}
         widest = max(
-            self._recorded[name] * int(np.prod(array.shape[1:], dtype=np.int64)) * 8
+            _sample_bytes(array, self._recorded[name], dtype)
             for name, fields in sample.items()
             for array in fields.values()
         )
@@ -206,12 +211,22 @@ class Recorder:
         self._buffers = {
             name: {
                 key: np.empty(
-                    (self._block, self._recorded[name], *array.shape[1:]), dtype=array.dtype
+                    (self._block, self._recorded[name], *array.shape[1:]),
+                    dtype=_recorded_dtype(array.dtype, dtype),
                 )
                 for key, array in fields.items()
             }
             for name, fields in sample.items()
         }
+        for name in sample:
+            self._buffers[name].update(
+                {
+                    f"aggregate/{key}": np.empty(
+                        (self._block, *shape), dtype=np.dtype(dtype) if floating else np.int32
+                    )
+                    for key, (shape, floating) in AGGREGATES.items()
+                }
+            )
         # record_fields() returns the same array objects every time: pair them once.
         self._copies = [
             (self._buffers[name][key], array[: self._recorded[name]])
@@ -219,6 +234,7 @@ class Recorder:
             for key, array in fields.items()
         ]
         root = {"aeroswarm_version": __version__, "rate_hz": self.rate_hz, **(attributes or {})}
+        root["dtype"] = str(dtype)
         self._sink.set_attributes("/", root)
         self._static = {name: np.asarray(array) for name, array in sim.static.items()}
         for name, array in self._static.items():
@@ -239,10 +255,14 @@ class Recorder:
         self._last_step = sim.step_index
         row = self._filled
         self._time[row] = sim.time
-        for group in self._groups:
+        for group in self._groups.values():
             group.update_derived()
         for buffer, array in self._copies:
             buffer[row] = array
+        for name, group in self._groups.items():
+            buffers = self._buffers[name]
+            out = {key: buffers[f"aggregate/{key}"][row : row + 1] for key in AGGREGATES}
+            aggregate_sample(group.position_ned, group.velocity_ned, group.status.code, out)
         self._filled += 1
         self._count += 1
         if self._filled == self._block:

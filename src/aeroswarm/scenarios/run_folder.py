@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from aeroswarm.errors import ConfigError
-from aeroswarm.io.recorder import Recording, recording_bytes
+from aeroswarm.io.recorder import Recording, recording_bytes, recording_notice
 from aeroswarm.scenarios.environment import environment_summary
 from aeroswarm.scenarios.loading import dump_yaml
 from aeroswarm.scenarios.schema import ScenarioConfig
@@ -132,6 +132,7 @@ class PlannedRun:
     sim: Simulation
     folder: Path
     recording_bytes: int = 0  # the recording's estimated size
+    recording_notice: str | None = None  # the line to print when not every drone is recorded
 
 
 def plan_run(config: ScenarioConfig, *, name: str, out: Path | None = None) -> PlannedRun:
@@ -139,8 +140,12 @@ def plan_run(config: ScenarioConfig, *, name: str, out: Path | None = None) -> P
     ConfigError, creates nothing."""
     sim = Simulation.from_config(config, record=False)
     folder = prepare_folder(out, name)
-    size = recording_bytes(sim, config.rates.record_hz, config.duration, config.recording.drones)
-    return PlannedRun(config, name, sim, folder, size)
+    recording = config.recording
+    size = recording_bytes(
+        sim, config.rates.record_hz, config.duration, recording.drones, recording.dtype
+    )
+    notice = recording_notice(sim.groups, recording.drones)
+    return PlannedRun(config, name, sim, folder, size, notice)
 
 
 def claim_folder(planned: PlannedRun) -> None:

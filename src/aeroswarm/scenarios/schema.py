@@ -36,6 +36,7 @@ from aeroswarm.control.autopilots import autopilot_names, command_mode, kind_sec
 from aeroswarm.core.registry import one_of
 from aeroswarm.errors import ConfigError
 from aeroswarm.guidance.config import Goal, GuidanceConfig, PathSpec, RandomWaypoints, Waypoint
+from aeroswarm.io.recorder import AUTO_DRONES
 from aeroswarm.scenarios.robustness_config import WindRobustnessConfig
 from aeroswarm.scenarios.types import SCENARIO_TYPES
 from aeroswarm.sensing.config import BatteryConfig, EstimationConfig
@@ -85,14 +86,21 @@ class Start(StrictModel):
 
 
 class Recording(StrictModel):
-    drones: int | Literal["all"] = Field(
-        "all", description="how many drones (the first ones) of each group to record, or all"
+    drones: int | Literal["all", "auto"] = Field(
+        "auto",
+        description=(
+            f"drones of each group to record: auto (all up to {AUTO_DRONES:,}, else the "
+            "first ones), all, or the first N; aggregates cover every drone"
+        ),
+    )
+    dtype: Literal["float64", "float32"] = Field(
+        "float64", description="floating-point fields of the recording (float32 halves them)"
     )
 
     @model_validator(mode="after")
     def _positive(self) -> Recording:
-        if self.drones != "all" and self.drones < 1:
-            raise ValueError("must be ≥ 1 or 'all'")
+        if isinstance(self.drones, int) and self.drones < 1:
+            raise ValueError("must be ≥ 1, 'all' or 'auto'")
         return self
 
 

@@ -66,5 +66,6 @@ def recorder(sim: Simulation, config: ScenarioConfig, path: Path | None) -> Reco
     """A recorder of ``sim`` at ``rates.record_hz`` (to ``path``, or in memory), whose file
     holds the scenario, the seed and the resolved configuration."""
     attributes = {"scenario": config.scenario, "seed": config.seed, "config": dump_yaml(config)}
-    return Recorder(sim, config.rates.record_hz, path=path, drones=config.recording.drones,
-                    attributes=attributes)  # fmt: skip
+    recording = config.recording
+    return Recorder(sim, config.rates.record_hz, path=path, drones=recording.drones,
+                    dtype=recording.dtype, attributes=attributes)  # fmt: skip
