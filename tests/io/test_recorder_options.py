@@ -179,3 +179,13 @@ def test_plots_and_replay_of_a_partial_float32_recording(tmp_path):
     recording = load_run(tmp_path)
     assert recording.group()["position_ned"].dtype == np.float32
     assert write_html_replay(recording, tmp_path / "replay.html").stat().st_size > 0
+
+
+def test_the_notice_names_the_groups_recorded_in_part():
+    fleet = [{"drones": 3}, {"vehicle": "point-mass", "drones": 9, "name": "swarm"}]
+    sim = Simulation.from_scenario("controller", groups=fleet, duration=0.1, record=False)
+    assert recording_notice(sim.groups, "auto") is None
+    assert recording_notice(sim.groups, 4) == (
+        "recording the first 4 of 9 swarm and the aggregates of every drone; "
+        "recording.drones: all records everyone"
+    )

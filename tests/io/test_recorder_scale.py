@@ -42,8 +42,8 @@ def check_recording(out, group: str, drones: int, samples: int, dtype) -> Record
 def one_notice(stderr: str, drones: int, group: str) -> None:
     lines = [line for line in stderr.splitlines() if line.startswith("recording the first")]
     assert lines == [
-        f"recording the first {AUTO_DRONES:,} of {drones:,} {group} (and every group's "
-        "aggregates); recording.drones: all records everyone"
+        f"recording the first {AUTO_DRONES:,} of {drones:,} {group} and the aggregates of "
+        "every drone; recording.drones: all records everyone"
     ]
 
 

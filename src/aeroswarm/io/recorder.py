@@ -44,7 +44,10 @@ class _MemorySink:
         self.attributes: dict[str, dict[str, Any]] = {}
 
     def set_attributes(self, node: str, attributes: dict[str, Any]) -> None:
-        self.attributes[node] = dict(attributes)
+        self.attributes[node] = {
+            key: value.copy() if isinstance(value, np.ndarray) else value
+            for key, value in attributes.items()
+        }
 
     def write_static(self, name: str, array: np.ndarray) -> None:
         pass  # kept by the recorder itself
@@ -123,11 +126,12 @@ def recorded_drones(groups: Mapping[str, Any], drones: Drones = "auto") -> dict[
 def recording_notice(groups: Mapping[str, Any], drones: Drones = "auto") -> str | None:
     """The line that says which drones are recorded, when not all of them are (else None)."""
     recorded = recorded_drones(groups, drones)
-    if all(recorded[name] == group.n for name, group in groups.items()):
+    partly = [(name, group.n) for name, group in groups.items() if recorded[name] < group.n]
+    if not partly:
         return None
-    parts = ", ".join(f"{recorded[name]:,} of {group.n:,} {name}" for name, group in groups.items())
+    parts = ", ".join(f"{recorded[name]:,} of {n:,} {name}" for name, n in partly)
     return (
-        f"recording the first {parts} (and every group's aggregates); "
+        f"recording the first {parts} and the aggregates of every drone; "
         "recording.drones: all records everyone"
     )
 
