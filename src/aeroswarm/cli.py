@@ -121,7 +121,7 @@ def _stop_on_signals() -> threading.Event:
 @app.command("list")
 def list_scenarios() -> None:
     """List the built-in scenarios."""
-    from aeroswarm.scenarios.loading import builtin_scenarios
+    from aeroswarm.scenarios.catalog import builtin_scenarios
 
     for name, description in builtin_scenarios().items():
         typer.echo(f"{name:<16} {description}")

@@ -20,20 +20,9 @@ from aeroswarm.config.base import merge
 from aeroswarm.config.validation_errors import describe_validation_error
 from aeroswarm.config.yaml_input import load_yaml
 from aeroswarm.errors import ConfigError
+from aeroswarm.scenarios.catalog import SCENARIO_PACKAGE, builtin_scenarios
 from aeroswarm.scenarios.schema import ScenarioConfig
 from aeroswarm.scenarios.types import SCENARIO_TYPES
-
-_SCENARIO_PACKAGE = "aeroswarm.config.scenarios"
-
-
-def builtin_scenarios() -> dict[str, str]:
-    """Built-in scenario names and their one-line descriptions."""
-    found = {}
-    for entry in sorted(resources.files(_SCENARIO_PACKAGE).iterdir(), key=lambda e: e.name):
-        if entry.name.endswith(".yaml"):
-            data = yaml.safe_load(entry.read_text()) or {}
-            found[entry.name[: -len(".yaml")]] = str(data.get("description", ""))
-    return found
 
 
 def _read_yaml(text: str, source: str) -> dict[str, Any]:
@@ -55,7 +44,7 @@ def scenario_source(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
     """The raw mapping of a built-in scenario or a YAML file, and where it came from."""
     text = str(name_or_path)
     if text in builtin_scenarios():
-        entry = resources.files(_SCENARIO_PACKAGE).joinpath(f"{text}.yaml")
+        entry = resources.files(SCENARIO_PACKAGE).joinpath(f"{text}.yaml")
         return _read_yaml(entry.read_text(), f"scenario {text}"), text
     path = Path(text)
     if path.suffix in {".yaml", ".yml"} or path.exists():
