@@ -16,7 +16,7 @@ Live steering: ``flock(sim)`` is the flocking stage (``sim.stage("flocking")``):
 A collision stage counts drone–drone (closer than two collision radii), drone–obstacle
 (nearer than a radius) and drone–ground contacts; buildings crash the drone that enters
 them. Metrics (order, safety, union, connectivity, distances, speeds…) are sampled at
-``rates.metrics_hz`` into ``metrics.csv``.
+``rates.metrics_hz`` into ``metrics.csv``, the connectivity λ₂ at ``rates.connectivity_hz``.
 """
 
 from __future__ import annotations
@@ -63,7 +63,9 @@ def build(config: ScenarioConfig) -> Assembly:
     assembly.add(stage, "rates.swarm_hz")
     watch = CollisionWatch(stage, obstacles, rates.swarm_hz, config.stop_at_first_collision)
     assembly.add(watch, "rates.swarm_hz")
-    probe = MetricsProbe(stage, obstacles, rates.metrics_hz, streams.generator("metrics"))
+    probe = MetricsProbe(
+        stage, obstacles, rates.metrics_hz, streams.generator("metrics"), rates.connectivity_hz
+    )
     assembly.add(probe, "rates.metrics_hz")
     static = assembly.static
     if city is not None:
@@ -93,7 +95,7 @@ def summarize(sim: Simulation, config: ScenarioConfig, recording: Recording) -> 
     """``collisions`` and ``final_metrics`` (with the metrics of the last instant)."""
     watch, probe = sim.stage("collisions"), sim.stage("metrics")
     if not probe.rows or probe.rows[-1]["time_s"] < sim.time:
-        probe.sample(sim.time)
+        probe.sample(sim.time, fresh=True)
     final = probe.rows[-1]
     buildings = sum(
         int(np.count_nonzero(group.status.cause == int(Cause.BUILDING_IMPACT)))

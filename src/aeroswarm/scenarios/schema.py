@@ -67,6 +67,9 @@ class Rates(StrictModel):
     command_hz: float = quantity(50.0, "Hz", "command generator / guidance rate", gt=0)
     swarm_hz: float = quantity(20.0, "Hz", "flocking rule rate", gt=0)
     metrics_hz: float = quantity(5.0, "Hz", "swarm metrics (metrics.csv) rate", gt=0)
+    connectivity_hz: float = quantity(
+        1.0, "Hz", "λ₂ eigen-solve (connectivity column, held in between)", gt=0
+    )
     wind_hz: float = quantity(100.0, "Hz", "wind and turbulence update rate", gt=0)
     record_hz: float = quantity(100.0, "Hz", "recording rate", gt=0)
 

@@ -262,21 +262,36 @@ class CollisionWatch:
 
 
 class MetricsProbe:
-    """Samples the swarm metrics into rows (one per sample) for metrics.csv."""
+    """Samples the swarm metrics into rows (one per sample) for metrics.csv.
+
+    connectivity_hz: rate f of the λ₂ eigen-solve, at the first sample of each period
+    k/f ≤ t < (k + 1)/f (None: every sample); the others repeat the last value in their
+    ``connectivity`` column.
+    """
 
     name = "metrics"
 
-    def __init__(self, stage: FlockingStage, obstacles: Obstacles | None, rate_hz: float, rng):
+    def __init__(
+        self,
+        stage: FlockingStage,
+        obstacles: Obstacles | None,
+        rate_hz: float,
+        rng: np.random.Generator,
+        connectivity_hz: float | None = None,
+    ) -> None:
         self.stage = stage
         self.obstacles = obstacles
         self.rate_hz = rate_hz
         self.rng = rng
+        self.connectivity_hz = connectivity_hz
         self.rows: list[dict[str, float]] = []
+        self._connectivity = (-1, math.nan)  # (period index, value) of the last λ₂
 
     def __call__(self, sim: Simulation) -> None:
         self.sample(sim.time)
 
-    def sample(self, time: float) -> None:
+    def sample(self, time: float, fresh: bool = False) -> None:
+        """One row at ``time`` [s]; ``fresh``: λ₂ computed now whatever its rate."""
         stage = self.stage
         positions = stacked(stage.groups, "position_ned")
         velocities = stacked(stage.groups, "velocity_ned")
@@ -284,6 +299,12 @@ class MetricsProbe:
         neighbors = stage.neighbors_now(time) or find_neighbors(
             positions, rule.neighbor_radius, max_neighbors=rule.max_neighbors, dims=dims
         )
+        # λ₂ at the first sample in each period k/f ≤ t < (k + 1)/f; a tolerance of a
+        # millionth of a period, as sample times are sums of physics steps.
+        hz = self.connectivity_hz
+        period = -1 if hz is None else math.floor(time * hz + 1e-6)
+        last_period, last_value = self._connectivity
+        due = fresh or hz is None or period > last_period
         metrics = swarm_metrics(
             positions,
             velocities,
@@ -293,5 +314,10 @@ class MetricsProbe:
             dims=dims,
             rng=self.rng,
             complete=stage.neighbors_complete,
+            with_connectivity=due,
         )
+        if due:
+            self._connectivity = (period, metrics["connectivity"])
+        else:
+            metrics["connectivity"] = last_value
         self.rows.append({"time_s": time, **metrics})
