@@ -7,7 +7,7 @@ import pytest
 
 from aeroswarm.errors import ConfigError
 from aeroswarm.swarm.communication import Communication
-from aeroswarm.swarm.controller import SwarmController, limit_command
+from aeroswarm.swarm.controller import SwarmController, lead_command, limit_command
 from aeroswarm.swarm.neighbors import find_neighbors
 from aeroswarm.swarm.olfati_saber import OlfatiSaber
 from aeroswarm.swarm.rule import SwarmRule
@@ -174,3 +174,15 @@ def test_the_documented_numpy_rule_pulls_agents_to_their_neighbours_centre():
     np.testing.assert_allclose(command.acceleration_ned[0], [2.5, 2.5, 0.0])  # ½ (5, 5, 0)
     np.testing.assert_allclose(command.acceleration_ned[3], 0.0)  # alone
     np.testing.assert_allclose(command.velocity_ned, 0.1 * command.acceleration_ned)
+
+
+@pytest.mark.parametrize("n", [5, 3000])  # the serial and the parallel loop
+def test_lead_command_is_v_plus_a_times_the_lead_then_the_speed_limit(n):
+    rng = np.random.default_rng(n)
+    velocities, acceleration = rng.normal(0.0, 3.0, (2, n, 3))
+    leads = rng.uniform(0.05, 0.5, n)
+    expected = velocities + acceleration * leads[:, None]
+    speed = np.linalg.norm(expected, axis=1, keepdims=True)
+    expected *= np.minimum(1.0, 4.0 / np.maximum(speed, 1e-12))
+    np.testing.assert_array_equal(lead_command(velocities, acceleration, leads, 4.0), expected)
+    assert np.linalg.norm(expected, axis=1).max() <= 4.0 * (1 + 1e-12)

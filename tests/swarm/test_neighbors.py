@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from aeroswarm.errors import ConfigError
-from aeroswarm.swarm.neighbors import find_neighbors, sort_spatially
+from aeroswarm.swarm.collisions import find_collisions
+from aeroswarm.swarm.neighbors import find_neighbors, sort_into_cells, sort_spatially
 
 from .double_integrators import pair_distances
 
@@ -127,3 +128,30 @@ def test_spatial_sort_and_relabel_round_trip():
     np.testing.assert_array_equal(back.offsets, direct.offsets)
     np.testing.assert_array_equal(back.indices, direct.indices)
     np.testing.assert_allclose(back.distances, direct.distances)
+
+
+def test_a_search_in_the_sorting_grid_equals_a_fresh_search():
+    """Positions sorted into cells and searched in that grid give the lists a search of
+    the sorted positions finds by itself (the grid is the same, nothing is filed twice)."""
+    positions = np.random.default_rng(3).uniform(0.0, 40.0, (5_000, 3))
+    order, sorted_positions, grid = sort_into_cells(positions, 2.0)
+    np.testing.assert_array_equal(sorted_positions, positions[order])
+    reused = find_neighbors(sorted_positions, 2.0, grid=grid)
+    fresh = find_neighbors(sorted_positions, 2.0)
+    np.testing.assert_array_equal(reused.offsets, fresh.offsets)
+    np.testing.assert_array_equal(reused.indices, fresh.indices)
+    np.testing.assert_array_equal(reused.distances, fresh.distances)
+    with pytest.raises(ValueError, match="grid"):
+        find_neighbors(sorted_positions, 2.0, grid=grid, sources=sorted_positions + 0.1)
+
+
+def test_collisions_from_lists_in_another_numbering():
+    """Close pairs found from spatially sorted lists, given the agents of their rows,
+    are the pairs of a search in the agents' own numbering."""
+    positions = np.random.default_rng(4).uniform(0.0, 12.0, (3_000, 3))
+    order, sorted_positions = sort_spatially(positions, 1.5)
+    in_cells = find_neighbors(sorted_positions, 1.5)
+    found = find_collisions(positions, 0.5, neighbors=in_cells, labels=order)
+    direct = find_collisions(positions, 0.5)
+    assert direct.drone_pairs.shape[0] > 10
+    np.testing.assert_array_equal(found.drone_pairs, direct.drone_pairs)

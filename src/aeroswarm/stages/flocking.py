@@ -27,6 +27,7 @@ import numpy as np
 from aeroswarm.errors import ConfigError
 from aeroswarm.swarm import Obstacles, OlfatiSaber, SwarmConfig, SwarmController, SwarmRule
 from aeroswarm.swarm.collisions import find_collisions
+from aeroswarm.swarm.controller import lead_command
 from aeroswarm.swarm.metrics import swarm_metrics
 from aeroswarm.swarm.neighbors import Neighbors, find_neighbors
 from aeroswarm.vehicles.kinds import vehicle_kind
@@ -79,7 +80,7 @@ class FlockingStage:
         period = 1.0 / self.rate_hz
         self.leads = np.concatenate(
             [_command_lead(group.velocity_response_time, period) for group in self.groups]
-        )[:, None]
+        ).astype(np.float64)
 
     def _centre(self) -> np.ndarray:
         return np.mean(stacked(self.groups, "position_ned"), axis=0)
@@ -87,13 +88,21 @@ class FlockingStage:
     def neighbors_now(self, time: float) -> Neighbors | None:
         """The rule's neighbour lists if they were searched at ``time`` at the drones' true
         positions (a perfect radio), else None: the other stages reuse them."""
+        return self.controller.neighbors if self._fresh(time) else None
+
+    def searched_neighbors_now(self, time: float) -> tuple[Neighbors | None, np.ndarray | None]:
+        """:meth:`neighbors_now` as searched, with the agent of each row and index (None:
+        the agents' own numbering), not renumbered: (None, None) if not fresh."""
+        return self.controller.searched_neighbors() if self._fresh(time) else (None, None)
+
+    def _fresh(self, time: float) -> bool:
         radio = self.controller.communication
         perfect = (
             radio.packet_loss == 0
             and radio.delay_steps == 0
             and (radio.radio_range >= self.rule.neighbor_radius)
         )
-        return self.controller.neighbors if perfect and self._sensed_at == time else None
+        return perfect and self._sensed_at == time
 
     @property
     def neighbors_complete(self) -> bool:
@@ -197,9 +206,9 @@ class FlockingStage:
         self._sensed_at = sim.time
         command = result.velocity_ned
         if self.rule.output == "acceleration":
-            command = velocities + result.acceleration_ned * self.leads
-            speed = np.linalg.norm(command, axis=1, keepdims=True)
-            command *= np.minimum(1.0, self.controller.speed_max / np.maximum(speed, 1e-12))
+            command = lead_command(
+                velocities, result.acceleration_ned, self.leads, self.controller.speed_max
+            )
         if self.swarm.dims == 2:
             command[:, 2] = PLANE_GAIN * (-self.plane - positions[:, 2])
         start = 0
@@ -246,8 +255,12 @@ class CollisionWatch:
 
     def __call__(self, sim: Simulation) -> None:
         positions = stacked(self.groups, "position_ned")
-        close = self.stage.neighbors_now(sim.time) if self.stage.neighbors_complete else None
-        found = find_collisions(positions, self.radius, self.obstacles, self.dims, neighbors=close)
+        close, labels = None, None
+        if self.stage.neighbors_complete:
+            close, labels = self.stage.searched_neighbors_now(sim.time)
+        found = find_collisions(
+            positions, self.radius, self.obstacles, self.dims, neighbors=close, labels=labels
+        )
         new = {tuple(pair) for pair in found.drone_pairs.tolist()} - self.pairs
         hit = set(found.obstacle_hits[:, 0].tolist()) - self.obstacle_drones
         ground = set(found.ground.tolist()) - self.ground_drones

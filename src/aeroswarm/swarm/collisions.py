@@ -12,6 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from aeroswarm.core.kernel import kernel
 from aeroswarm.errors import ConfigError
 from aeroswarm.swarm.neighbors import Neighbors, find_neighbors
 from aeroswarm.swarm.obstacles import Obstacles
@@ -38,21 +39,25 @@ def find_collisions(
     obstacles: Obstacles | None = None,
     dims: int = 3,
     neighbors: Neighbors | None = None,
+    labels: np.ndarray | None = None,
 ) -> Collisions:
     """Collisions of drones of radius ``collision_radius`` [m] at ``positions`` ((N, 3) NED).
 
     dims = 2 compares horizontal distances between drones (agents confined to a plane).
     neighbors: lists already searched at these positions with these dims holding every
     pair closer than 2 r_c (a radius ≥ 2 r_c, no cap; e.g. a rule's own): reused
-    instead of a new search.
+    instead of a new search. labels: the agent of each row and index of ``neighbors``
+    (lists searched in another order, e.g. a spatial one), None if they are the agents'.
     """
     if not collision_radius > 0:
         raise ConfigError(f"collision_radius: must be > 0 (got {collision_radius!r})")
     positions = np.ascontiguousarray(positions, dtype=np.float64)
     close = neighbors or find_neighbors(positions, 2.0 * collision_radius, dims=dims)
-    first, second = close.sources(), close.indices.astype(np.int64)
-    ordered = (first < second) & (close.distances < 2.0 * collision_radius)
-    pairs = np.column_stack([first[ordered], second[ordered]])
+    if labels is None or neighbors is None:
+        labels = np.arange(close.n)
+    pairs = _close_pairs(
+        close.offsets, close.indices, close.distances, 2.0 * collision_radius, labels
+    )
     pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
     hits = np.zeros((0, 2), dtype=np.int64)
     if obstacles is not None and len(obstacles):
@@ -61,3 +66,22 @@ def find_collisions(
         hits = np.column_stack([hit, nearest[hit]])
     ground = np.flatnonzero(positions[:, 2] >= 0.0)
     return Collisions(pairs, hits, ground)
+
+
+@kernel
+def _close_pairs(offsets, indices, distances, limit, labels):
+    """(P, 2) agent pairs (a, b), a < b, of the links shorter than ``limit`` [m], the
+    rows and indices renumbered by ``labels``."""
+    count = 0
+    for i in range(offsets.shape[0] - 1):
+        for m in range(offsets[i], offsets[i + 1]):
+            count += distances[m] < limit and labels[i] < labels[indices[m]]
+    pairs = np.empty((count, 2), dtype=np.int64)
+    count = 0
+    for i in range(offsets.shape[0] - 1):
+        for m in range(offsets[i], offsets[i + 1]):
+            a, b = labels[i], labels[indices[m]]
+            if distances[m] < limit and a < b:
+                pairs[count, 0], pairs[count, 1] = a, b
+                count += 1
+    return pairs

@@ -23,11 +23,7 @@ from numba import prange
 from aeroswarm.core.kernel import PARALLEL_FROM_LIGHT, drone_loop
 from aeroswarm.errors import ConfigError
 from aeroswarm.swarm.communication import Communication, CommunicationChannel
-from aeroswarm.swarm.neighbors import (
-    Neighbors,
-    find_neighbors,
-    sort_spatially,
-)
+from aeroswarm.swarm.neighbors import Neighbors, find_neighbors, sort_into_cells
 from aeroswarm.swarm.objective import Objective
 from aeroswarm.swarm.obstacles import Obstacles
 from aeroswarm.swarm.rule import SwarmContext, SwarmRule
@@ -104,6 +100,12 @@ class SwarmController:
         self._neighbors: Neighbors | None = None
         self._order: np.ndarray | None = None
 
+    def searched_neighbors(self) -> tuple[Neighbors | None, np.ndarray | None]:
+        """The last tick's lists as searched, and the agent of each of their rows and
+        indices (None: the agents' own numbering): no renumbering, for a caller that
+        needs only a few links (collisions)."""
+        return self._neighbors, self._order
+
     @property
     def neighbors(self) -> Neighbors | None:
         """The neighbour lists used at the last tick, in the agents' numbering."""
@@ -119,9 +121,9 @@ class SwarmController:
         seen_positions, seen_velocities = self.channel.broadcast(positions, velocities)
         delayed = seen_positions is not positions
         radius = min(self.rule.neighbor_radius, self.communication.radio_range)
-        order = None
+        order = grid = None
         if getattr(self.rule, "order_independent", False) and len(positions) >= SORT_MIN_AGENTS:
-            order, positions = sort_spatially(positions, radius, self.dims, self.box_size)
+            order, positions, grid = sort_into_cells(positions, radius, self.dims, self.box_size)
             velocities = _take(velocities, order)
             seen_positions = _take(seen_positions, order) if delayed else positions
             seen_velocities = _take(seen_velocities, order) if delayed else velocities
@@ -133,6 +135,7 @@ class SwarmController:
                 dims=self.dims,
                 box_size=self.box_size,
                 sources=seen_positions if delayed else None,
+                grid=None if delayed else grid,
             ),
             self.rule.max_neighbors,
         )
@@ -233,3 +236,25 @@ def _limit_loop(
         r = rows[i]
         v_cmd[r, 0], v_cmd[r, 1], v_cmd[r, 2] = c0, c1, c2
         a[r, 0], a[r, 1], a[r, 2] = (c0 - v0) / dt, (c1 - v1) / dt, (c2 - v2) / dt
+
+
+def lead_command(
+    velocities: np.ndarray, acceleration: np.ndarray, leads: np.ndarray, speed_max: float
+) -> np.ndarray:
+    """A velocity command that puts an acceleration ahead, (N, 3) NED [m/s]:
+    v_c = v + a T per agent, T = ``leads`` (N,) [s], then ‖v_c‖ ≤ v_max (one pass, no
+    temporaries: the flocking stage's conversion for lagging drones)."""
+    out = np.empty_like(velocities)
+    _lead_loop(velocities.shape[0], velocities, acceleration, leads, speed_max, out)
+    return out
+
+
+@drone_loop(PARALLEL_FROM_LIGHT)
+def _lead_loop(velocities, acceleration, leads, speed_max, out):
+    for i in prange(velocities.shape[0]):
+        lead = leads[i]
+        c0 = velocities[i, 0] + acceleration[i, 0] * lead
+        c1 = velocities[i, 1] + acceleration[i, 1] * lead
+        c2 = velocities[i, 2] + acceleration[i, 2] * lead
+        scale = min(1.0, speed_max / max(math.sqrt(c0 * c0 + c1 * c1 + c2 * c2), 1e-12))
+        out[i, 0], out[i, 1], out[i, 2] = c0 * scale, c1 * scale, c2 * scale

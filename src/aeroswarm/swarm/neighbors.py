@@ -93,6 +93,18 @@ class Neighbors:
         return Neighbors(offsets, indices, distances)
 
 
+@dataclass(frozen=True)
+class CellGrid:
+    """The search grid of positions sorted into its cells (:func:`sort_into_cells`):
+    origin, cell sides [m] and cells per axis (3,) each, and the slot where each cell's
+    agents start ((cells + 1,))."""
+
+    origin: np.ndarray
+    cell_size: np.ndarray
+    shape: np.ndarray
+    start: np.ndarray
+
+
 def find_neighbors(
     positions: np.ndarray,
     radius: float,
@@ -101,6 +113,7 @@ def find_neighbors(
     dims: int = 3,
     box_size: float | None = None,
     sources: np.ndarray | None = None,
+    grid: CellGrid | None = None,
 ) -> Neighbors:
     """Neighbours of every agent: the others closer than ``radius``, the nearest first if capped.
 
@@ -110,6 +123,8 @@ def find_neighbors(
     distances; Vicsek's classic set-up), None for open space. sources: (N, 3) positions
     at which the agents are *seen* (e.g. delayed broadcasts), None for ``positions``;
     agent i's neighbours are then the j ≠ i with ‖sources[j] − positions[i]‖ < r.
+    grid: the positions are already sorted into this grid (:func:`sort_into_cells`,
+    same radius, dims and box; no ``sources``), so they are not filed again.
     """
     positions = _as_positions(positions, "positions")
     sources = positions if sources is None else _as_positions(sources, "sources")
@@ -127,13 +142,19 @@ def find_neighbors(
     if n >= 2**31:
         raise ValueError("at most 2**31 - 1 agents")
 
-    origin, cell_size, shape = search_grid(sources, radius, dims, box)
-    grid = file_agents(sources, origin, cell_size, shape, box > 0)
+    if grid is not None:
+        if sources is not positions:
+            raise ValueError("a grid is for positions searched among themselves (no sources)")
+        origin, cell_size, shape = grid.origin, grid.cell_size, grid.shape
+        filed = (positions, np.arange(n), grid.start)
+    else:
+        origin, cell_size, shape = search_grid(sources, radius, dims, box)
+        filed = file_agents(sources, origin, cell_size, shape, box > 0)
     # Queries run cell by cell, so consecutive ones read the same cells from cache.
     queries = (
-        grid if sources is positions else file_agents(positions, origin, cell_size, shape, box > 0)
+        filed if sources is positions else file_agents(positions, origin, cell_size, shape, box > 0)
     )
-    arguments = (*queries[:2], *grid, origin, cell_size, shape, box, dims, radius, cap)
+    arguments = (*queries[:2], *filed, origin, cell_size, shape, box, dims, radius, cap)
     blocks = _blocks(n)
     if len(blocks) == 1:
         counts, indices, distances = search_block(0, n, *arguments)
@@ -189,11 +210,20 @@ def sort_spatially(
     Arrays permuted into this order have neighbours close in memory: a rule that treats
     all agents alike runs markedly faster on them (see ``SwarmController``).
     """
+    order, sorted_positions, _ = sort_into_cells(positions, radius, dims, box_size)
+    return order, sorted_positions
+
+
+def sort_into_cells(
+    positions: np.ndarray, radius: float, dims: int = 3, box_size: float | None = None
+) -> tuple[np.ndarray, np.ndarray, CellGrid]:
+    """:func:`sort_spatially`, and the grid the sorted positions are filed in: hand it to
+    :func:`find_neighbors` (``grid=``) to search them without sorting them again."""
     positions = _as_positions(positions, "positions")
     box = 0.0 if box_size is None else float(box_size)
     origin, cell_size, shape = search_grid(positions, radius, dims, box)
-    sorted_positions, order, _ = file_agents(positions, origin, cell_size, shape, box > 0)
-    return order, sorted_positions
+    sorted_positions, order, start = file_agents(positions, origin, cell_size, shape, box > 0)
+    return order, sorted_positions, CellGrid(origin, cell_size, shape, start)
 
 
 def _as_positions(array: np.ndarray, name: str) -> np.ndarray:
