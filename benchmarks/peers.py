@@ -58,11 +58,13 @@ def crazyflow_case(n: int) -> Callable[[], float] | None:
     sim = Sim(n_worlds=n, n_drones=1, control="state", freq=PHYSICS_HZ, state_freq=100,
               device="cpu")  # fmt: skip
     sim.reset()
-    command = np.zeros((n, 1, 13), dtype=np.float32)
-    command[..., 2] = 1.0  # hold 1 m above the origin
+    size = sim.data.controls.state.staged_cmd.shape[-1]  # 13 or 16 by version
+    command = np.zeros((n, 1, size), dtype=np.float32)
+    command[..., 2] = 1.0  # hold 1 m above the origin (position first)
     sim.state_control(command)
-    sim.step(STEPS)  # compile
-    jax.block_until_ready(sim.data.states.pos)
+    for _ in range(2):  # it compiles twice: for the data reset() made, then for its own
+        sim.step(STEPS)
+        jax.block_until_ready(sim.data.states.pos)
 
     def call() -> float:
         started = time.perf_counter()
