@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from aeroswarm.control.fixed_wing.autopilots import FixedWingController
 from aeroswarm.control.fixed_wing.gains import FixedWingAutopilotDesign
@@ -71,6 +70,8 @@ def fit_fast_model(
         fast = FixedWingFastGroup("fit", 1, model, cruise_airspeed=design.trim_airspeed)
         command, seconds, column = STEPS[step]
         return _fly(fast, command, seconds)[:, column] - truth[step][:, column]
+
+    from scipy.optimize import least_squares  # lazily: 0.6 s of start-up
 
     for step, names, guess in (
         ("airspeed", ("airspeed_gain",), [0.5]),

@@ -18,7 +18,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from aeroswarm.vehicles.fixed_wing.dynamics import (
     STATE_SIZE,
@@ -126,6 +125,8 @@ def trim(
     limit = parameters.surface_max
     lower = [-0.5, -0.5, -1.4, -1.5, -limit, -limit, -limit, 0.0]
     upper = [0.5, 0.5, 1.4, 1.5, limit, limit, limit, 1.0]
+    from scipy.optimize import least_squares  # lazily: 0.6 s of start-up
+
     solution = least_squares(
         _trim_residual,
         guess,
