@@ -1,13 +1,15 @@
-"""Rewrite the README's speed table from ``aeroswarm bench``, best of several runs.
+"""Rewrite the README's speed table from ``aeroswarm bench`` and ``benchmarks/peers.py``.
 
     python benchmarks/readme_speed.py              # three runs, then README.md rewritten
     python benchmarks/readme_speed.py --runs 1 --print   # the block only, README untouched
 
-Each run is a new ``aeroswarm bench --json`` process (so that its start-up case is a
-real one); a case's best run is the one with the most drone-steps per second (the
-start-up case: the shortest). The README's block between ``<!-- bench:start -->`` and
-``<!-- bench:end -->`` is replaced by the date, the machine, the table and the start-up
-time, so that no measured number in the README is typed by hand.
+Each run is a new ``aeroswarm bench --json`` process (so that its command cases are
+real ones); a case's best run is the one with the most drone-steps per second (the
+command cases: the shortest). Then ``benchmarks/peers.py --json`` measures aeroswarm
+beside crazyflow in one process, when crazyflow is installed in this environment. The
+README's block between ``<!-- bench:start -->`` and ``<!-- bench:end -->`` is replaced
+by the date, the machine and the three tables, so that no measured number in the
+README is typed by hand.
 """
 
 from __future__ import annotations
@@ -57,26 +59,59 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} cores{memory}"
 
 
-def block(rows: list[dict], runs: int) -> str:
-    """The README's speed block for the best ``rows`` of ``runs`` runs."""
-    table = ["| case | N | drone-steps/s | real-time factor |", "|---|---:|---:|---:|"]
-    startup = None
+def peers_once(runs: int) -> list[dict]:
+    """``benchmarks/peers.py --json`` in a new process."""
+    script = Path(__file__).with_name("peers.py")
+    command = [sys.executable, str(script), "--json", "--rounds", str(runs)]
+    return json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
+
+
+def _number(value: float | None, form: str) -> str:
+    return "—" if value is None else format(value, form)
+
+
+def block(rows: list[dict], runs: int, peers: list[dict]) -> str:
+    """The README's speed block for the best ``rows`` of ``runs`` runs and the ``peers``."""
+    engine = ["| case | N | drone-steps/s | real-time factor |", "|---|---:|---:|---:|"]
+    commands = ["| command | N | wall [s] | real-time factor | peak memory [MB] | disk [MB] |",
+                "|---|---:|---:|---:|---:|---:|"]  # fmt: skip
     for row in rows:
-        if row["drone_steps_per_s"] is None:
-            startup = row
+        if row["drone_steps_per_s"] is not None:
+            engine.append(f"| {row['case']} | {row['n']:,} | {row['drone_steps_per_s']:,.0f} | "
+                          f"{row['real_time_factor']:,.1f}× |")  # fmt: skip
             continue
-        table.append(f"| {row['case']} | {row['n']:,} | {row['drone_steps_per_s']:,.0f} | "
-                     f"{row['real_time_factor']:,.1f}× |")  # fmt: skip
+        rate = row["real_time_factor"]
+        commands.append(
+            f"| {row['case'].removeprefix('command: ')} | {row['n']:,} | {row['wall_s']:.2f} | "
+            f"{_number(rate, ',.1f')}{'×' if rate is not None else ''} | "
+            f"{_number(row.get('peak_rss_mb'), ',.0f')} | {_number(row.get('disk_mb'), ',.1f')} |"
+        )
     date = datetime.date.today().isoformat()
     lines = [
         START,
         f"`aeroswarm bench` on {machine()}, {date}, best of {runs} runs",
         "(`python benchmarks/readme_speed.py` rewrites this block):",
         "",
-        *table,
+        *engine,
+        "",
+        *commands,
+        "",
     ]
-    if startup is not None:
-        lines += ["", f"Start-up ({startup['case']}): {startup['wall_s']:.1f} s."]
+    if peers and "crazyflow_median" in peers[0]:
+        lines += [
+            f"Beside crazyflow, the same day in one process (`python benchmarks/peers.py`, "
+            f"median of {runs} rounds; set-ups in its docstring):",
+            "",
+            "| N | aeroswarm drone-steps/s | crazyflow drone-steps/s | ratio |",
+            "|---:|---:|---:|---:|",
+            *(f"| {row['drones']:,} | {row['aeroswarm_median']:,.0f} | "
+              f"{row['crazyflow_median']:,.0f} | {row['ratio_median']:.2f}× |" for row in peers),
+        ]  # fmt: skip
+    else:
+        lines.append(
+            "crazyflow was not installed where this ran (`pip install crazyflow`, then "
+            "`python benchmarks/peers.py`); its set-up is in docs/references.md."
+        )
     return "\n".join([*lines, END])
 
 
@@ -85,7 +120,8 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=3)
     parser.add_argument("--print", action="store_true", help="print the block, leave README")
     arguments = parser.parse_args()
-    text = block(best_of([bench_once() for _ in range(arguments.runs)]), arguments.runs)
+    rows = best_of([bench_once() for _ in range(arguments.runs)])
+    text = block(rows, arguments.runs, peers_once(arguments.runs))
     if arguments.print:
         print(text)
         return
