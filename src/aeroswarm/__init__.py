@@ -7,8 +7,9 @@ Quick start::
     sim.run()
     print(sim.group.position_ned)
 
-The names below are imported on first use, so that ``aeroswarm`` on the command line
-starts (and answers Ctrl-C) before Numba and the scenarios are loaded.
+The names below (``__version__`` too: ``importlib.metadata`` takes a tenth of a second)
+are imported on first use, so that ``aeroswarm`` on the command line starts, and
+answers Ctrl-C, before Numba and the scenarios are loaded.
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from aeroswarm.errors import ConfigError
-from aeroswarm.version import __version__
 
 if TYPE_CHECKING:
     from aeroswarm.core.views import Drone, Swarm
@@ -29,6 +29,7 @@ _LAZY = {
     "Swarm": "aeroswarm.core.views",
     "load_scenario": "aeroswarm.scenarios.loading",
     "Simulation": "aeroswarm.scenarios.simulation",
+    "__version__": "aeroswarm.version",
 }
 
 __all__ = ["ConfigError", "Drone", "Simulation", "Swarm", "__version__", "load_scenario"]

@@ -118,6 +118,7 @@ def run_benchmarks(
     scale = 0.1 if quick else 1.0
     big = 1_000 if quick else 10_000
     quadcopter = "quadcopter + velocity autopilot"
+    runs, main_job_s = (1, 2.0) if quick else (3, 60.0)  # the command cases
     fast_flock = dict(fidelity="fast", obstacles="none", rates=FAST_FLOCK_RATES)
     fast_sets = ["--set", "fidelity=fast", "--set", "obstacles=none", "--set", "video=false"]
     fast_sets += [f"--set=rates.{key}={value:g}" for key, value in FAST_FLOCK_RATES.items()]
@@ -160,20 +161,21 @@ def run_benchmarks(
             obstacles="none",
         ),
         lambda: _time_controller_run(20.0 * scale),
-        lambda: _time_command("command: aeroswarm --help", 0, ["--help"]),
-        lambda: _time_command("command: aeroswarm list", 0, ["list"]),
+        lambda: _time_command("command: aeroswarm --help", 0, ["--help"], runs=runs),
+        lambda: _time_command("command: aeroswarm list", 0, ["list"], runs=runs),
         lambda: _time_command(
             "command: start-up, new process, 0.1 s run",
             1,
             ["run", "controller", "--set", "duration=0.1", "--set", "plots=false"],
             sim_seconds=0.1,
+            runs=runs,
         ),
         lambda: _time_command(
             "command: aeroswarm run flocking (the main job, everything it writes)",
             40,
-            ["run", "flocking", *(["--set", "duration=6"] if quick else [])],
-            sim_seconds=6.0 if quick else 60.0,
-            runs=1 if quick else 3,
+            ["run", "flocking", "--set", f"duration={main_job_s:g}"],
+            sim_seconds=main_job_s,
+            runs=runs,
         ),
         lambda: _time_command(
             "command: memory, quadcopters, default recording",
@@ -184,28 +186,28 @@ def run_benchmarks(
                 "--set",
                 f"drones={big}",
                 "--set",
-                "duration=0.5",
+                f"duration={0.5 * scale:g}",
                 "--set",
                 "plots=false",
             ],
-            sim_seconds=0.5,
+            sim_seconds=0.5 * scale,
             runs=1,
         ),
         lambda: _time_command(
             "command: memory, fast flocking, default recording",
-            100 * big,
+            100 * big // (10 if quick else 1),
             [
                 "run",
                 "flocking",
                 "--set",
-                f"drones={100 * big}",
+                f"drones={100 * big // (10 if quick else 1)}",
                 "--set",
-                "duration=2",
+                f"duration={2.0 * scale:g}",
                 "--set",
                 "plots=false",
                 *fast_sets,
             ],
-            sim_seconds=2.0,
+            sim_seconds=2.0 * scale,
             runs=1,
         ),
     ]

@@ -50,8 +50,13 @@ class RunSignals:
         if self.signum:
             return  # the command is ending already
         self.signum = signum
-        if self.sim is not None and self.sim.running and not self.compiling.compiling:
-            self.stop.set()  # between two ticks, with the recording consistent
+        compiling = self.compiling is not None and self.compiling.compiling
+        sim = self.sim
+        if sim is not None and not compiling and (sim.running or sim.step_index == 0):
+            # Between two ticks, with the recording consistent; or while the run folder
+            # and the recorder are being set up (an exception raised inside h5py there
+            # would come out as h5py's own error): the run then ends before its first tick.
+            self.stop.set()
             return
         raise Interrupted
 

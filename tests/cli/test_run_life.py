@@ -65,10 +65,22 @@ def test_a_signal_at_start_up_ends_at_once_and_writes_nothing(tmp_path, signum):
     assert not out.exists()
 
 
-@pytest.mark.parametrize("delay", [0.15, 0.3])
-def test_ctrl_c_in_the_first_instants_ends_quietly(tmp_path, delay):
-    """Before any command's handler exists (its imports): exit 130, no traceback. (The
-    interpreter's own first few tens of milliseconds, before aeroswarm runs, are Python's.)"""
+def _python_start_up() -> float:
+    """Seconds until a new interpreter has imported ``aeroswarm`` (the longest of three):
+    before that, a Ctrl-C is Python's own."""
+    walls = []
+    for _ in range(3):
+        started = time.monotonic()
+        subprocess.run([sys.executable, "-c", "import aeroswarm"], check=True)
+        walls.append(time.monotonic() - started)
+    return max(walls)
+
+
+@pytest.mark.parametrize("after", [0.1, 0.4])
+def test_ctrl_c_in_the_first_instants_ends_quietly(tmp_path, after):
+    """Once the interpreter has started aeroswarm, before any command's handler exists
+    (its imports): exit 130, no traceback."""
+    delay = 3.0 * _python_start_up() + after  # generous: a later one meets the run's handlers
     process = start("controller", "-q", "-o", str(tmp_path / "run"), cwd=tmp_path)
     time.sleep(delay)
     seconds, stderr = signal_and_wait(process, signal.SIGINT)
