@@ -30,7 +30,7 @@ import numpy as np
 
 from aeroswarm.control.pid import integrate_with_antiwindup
 from aeroswarm.core.kernel import kernel
-from aeroswarm.vehicles.fixed_wing.commands import FixedWingCommand
+from aeroswarm.core.records import record_views
 from aeroswarm.vehicles.fixed_wing.dynamics import (
     ANGULAR_VELOCITY,
     POSITION,
@@ -91,13 +91,33 @@ FIXED_WING_GAINS_DTYPE = np.dtype(
 )
 
 
+SETPOINT_DTYPE = np.dtype(
+    [("roll", np.float64), ("pitch", np.float64), ("altitude_zone", np.int8)], align=True
+)
+STATE_DTYPE = np.dtype(
+    [(name, np.float64) for name in (
+        "course_integral", "altitude_integral", "airspeed_integral", "airspeed_pitch_integral",
+        "washout", "throttle",
+    )],
+    align=True,
+)  # fmt: skip
+
+
 class FixedWingSetpoint(NamedTuple):
+    """The loops' set-points; views of a record array of :data:`SETPOINT_DTYPE`."""
+
     roll: np.ndarray  # (N,) rad, φ_c
     pitch: np.ndarray  # (N,) rad, θ_c
     altitude_zone: np.ndarray  # (N,) int8, an AltitudeZone
 
+    @classmethod
+    def create(cls, n: int) -> FixedWingSetpoint:
+        return record_views(cls, SETPOINT_DTYPE, n)
+
 
 class FixedWingAutopilotState(NamedTuple):
+    """Integrators and filters; views of a record array of :data:`STATE_DTYPE`."""
+
     course_integral: np.ndarray  # (N,) rad s
     altitude_integral: np.ndarray  # (N,) m s
     airspeed_integral: np.ndarray  # (N,) m (throttle loop)
@@ -107,7 +127,7 @@ class FixedWingAutopilotState(NamedTuple):
 
     @classmethod
     def create(cls, n: int) -> FixedWingAutopilotState:
-        return cls(*(np.zeros(n) for _ in range(6)))
+        return record_views(cls, STATE_DTYPE, n)
 
 
 @kernel(inline="always")
@@ -127,7 +147,7 @@ def _saturate(value: float, low: float, high: float):
 
 
 @kernel(inline="always")
-def outer_loop(i, x, mode, command, gain, state, setpoint, airspeed, dt) -> None:
+def outer_loop(x, mode, command, gain, state, setpoint, airspeed, dt) -> None:
     """Course, altitude and airspeed loops → φ_c, θ_c, δt (``dt`` [s] its period)."""
     if mode == _SURFACES:
         return
@@ -135,19 +155,19 @@ def outer_loop(i, x, mode, command, gain, state, setpoint, airspeed, dt) -> None
     altitude = -x[POSITION + 2]
 
     # Course → roll (PI) with the roll feed-forward.
-    error = _wrap(command.course[i] - course)
-    raw = gain.course_p * error + gain.course_i * state.course_integral[i]
-    raw += command.roll_feedforward[i]
+    error = _wrap(command.course - course)
+    raw = gain.course_p * error + gain.course_i * state.course_integral
+    raw += command.roll_feedforward
     roll_c, saturation = _saturate(raw, -gain.bank_max, gain.bank_max)
-    state.course_integral[i] = integrate_with_antiwindup(
-        state.course_integral[i], error, dt, saturation,
+    state.course_integral = integrate_with_antiwindup(
+        state.course_integral, error, dt, saturation,
         gain.bank_max / max(gain.course_i, 1e-9),
     )  # fmt: skip
-    setpoint.roll[i] = roll_c
+    setpoint.roll = roll_c
 
     # Altitude state machine.
-    zone = setpoint.altitude_zone[i]
-    target = command.altitude[i]
+    zone = setpoint.altitude_zone
+    target = command.altitude
     if altitude < gain.takeoff_altitude:
         new_zone = _TAKEOFF
     elif altitude < target - gain.altitude_zone:
@@ -157,98 +177,107 @@ def outer_loop(i, x, mode, command, gain, state, setpoint, airspeed, dt) -> None
     else:
         new_zone = _HOLD
     if new_zone != zone:  # restart the integrators of the zone's loops
-        state.altitude_integral[i] = gain.trim_pitch / max(gain.altitude_i, 1e-9)
-        state.airspeed_pitch_integral[i] = gain.trim_pitch / min(gain.airspeed_pitch_i, -1e-9)
-        setpoint.altitude_zone[i] = new_zone
-    airspeed_error = command.airspeed[i] - airspeed
+        state.altitude_integral = gain.trim_pitch / max(gain.altitude_i, 1e-9)
+        state.airspeed_pitch_integral = gain.trim_pitch / min(gain.airspeed_pitch_i, -1e-9)
+        setpoint.altitude_zone = new_zone
+    airspeed_error = command.airspeed - airspeed
     pitch_max = gain.pitch_max
     if new_zone == _TAKEOFF:
         pitch_c, throttle = gain.takeoff_pitch, 1.0
     elif new_zone == _HOLD:
         error_h = target - altitude
-        raw = gain.altitude_p * error_h + gain.altitude_i * state.altitude_integral[i]
+        raw = gain.altitude_p * error_h + gain.altitude_i * state.altitude_integral
         pitch_c, saturation = _saturate(raw, -pitch_max, pitch_max)
-        state.altitude_integral[i] = integrate_with_antiwindup(
-            state.altitude_integral[i], error_h, dt, saturation,
+        state.altitude_integral = integrate_with_antiwindup(
+            state.altitude_integral, error_h, dt, saturation,
             pitch_max / max(gain.altitude_i, 1e-9),
         )  # fmt: skip
         raw = (
             gain.trim_throttle
             + gain.airspeed_throttle_p * airspeed_error
-            + gain.airspeed_throttle_i * state.airspeed_integral[i]
+            + gain.airspeed_throttle_i * state.airspeed_integral
         )
         throttle, saturation = _saturate(raw, 0.0, 1.0)
-        state.airspeed_integral[i] = integrate_with_antiwindup(
-            state.airspeed_integral[i], airspeed_error, dt, saturation,
+        state.airspeed_integral = integrate_with_antiwindup(
+            state.airspeed_integral, airspeed_error, dt, saturation,
             1.0 / max(gain.airspeed_throttle_i, 1e-9),
         )  # fmt: skip
     else:  # climb or descend: pitch holds the airspeed, throttle full or idle
         raw = (
             gain.airspeed_pitch_p * airspeed_error
-            + gain.airspeed_pitch_i * state.airspeed_pitch_integral[i]
+            + gain.airspeed_pitch_i * state.airspeed_pitch_integral
         )
         pitch_c, saturation = _saturate(raw, -pitch_max, pitch_max)
         # The pitch gains are negative: the output saturates high for a negative error.
-        state.airspeed_pitch_integral[i] = integrate_with_antiwindup(
-            state.airspeed_pitch_integral[i], airspeed_error, dt, -saturation,
+        state.airspeed_pitch_integral = integrate_with_antiwindup(
+            state.airspeed_pitch_integral, airspeed_error, dt, -saturation,
             pitch_max / max(-gain.airspeed_pitch_i, 1e-9),
         )  # fmt: skip
         throttle = 1.0 if new_zone == _CLIMB else 0.0
-    setpoint.pitch[i] = pitch_c
-    state.throttle[i] = throttle
+    setpoint.pitch = pitch_c
+    state.throttle = throttle
 
 
 @kernel(inline="always")
-def inner_loop(i, x, mode, command, gain, state, setpoint, dt, controls) -> None:
-    """Roll, pitch and yaw-damper loops → controls (4,) δe, δa, δr, δt."""
+def inner_loop(x, mode, command, gain, state, setpoint, decay, controls) -> None:
+    """Roll, pitch and yaw-damper loops → controls (4,) δe, δa, δr, δt; ``decay`` is
+    the washout's e^(−p_wo T) over the loop's period T."""
     if mode == _SURFACES:
         limit = gain.surface_max
         for k in range(3):
-            controls[k] = min(limit, max(-limit, command.surfaces[i, k]))
-        controls[3] = min(1.0, max(0.0, command.surfaces[i, 3]))
+            controls[k] = min(limit, max(-limit, command.surfaces[k]))
+        controls[3] = min(1.0, max(0.0, command.surfaces[3]))
         return
     roll, pitch, _ = euler_from_quaternion(
         x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
     )
     p, q, r = x[ANGULAR_VELOCITY], x[ANGULAR_VELOCITY + 1], x[ANGULAR_VELOCITY + 2]
     limit = gain.surface_max
-    aileron = gain.trim_aileron + gain.roll_p * (setpoint.roll[i] - roll) - gain.roll_d * p
-    elevator = gain.trim_elevator + gain.pitch_p * (setpoint.pitch[i] - pitch) - gain.pitch_d * q
+    aileron = gain.trim_aileron + gain.roll_p * (setpoint.roll - roll) - gain.roll_d * p
+    elevator = gain.trim_elevator + gain.pitch_p * (setpoint.pitch - pitch) - gain.pitch_d * q
     # Washout s/(s + p_wo): the yaw damper acts on changes of r, not on a steady turn.
-    decay = math.exp(-gain.yaw_damper_pole * dt)
-    state.washout[i] = decay * state.washout[i] + (1.0 - decay) * r
-    rudder = gain.trim_rudder + gain.yaw_damper_gain * (r - state.washout[i])
+    state.washout = decay * state.washout + (1.0 - decay) * r
+    rudder = gain.trim_rudder + gain.yaw_damper_gain * (r - state.washout)
     controls[0] = min(limit, max(-limit, elevator))
     controls[1] = min(limit, max(-limit, aileron))
     controls[2] = min(limit, max(-limit, rudder))
-    controls[3] = state.throttle[i]
+    controls[3] = state.throttle
 
 
-# Where each part sits in the flat tuple of arrays the kernel step receives:
-# (settings, *command, *setpoint, *state, gains).
-_COMMAND = 1
-_SETPOINT = _COMMAND + len(FixedWingCommand._fields)
-_STATE = _SETPOINT + len(FixedWingSetpoint._fields)
-_GAINS = _STATE + len(FixedWingAutopilotState._fields)
+# The flat tuple the kernel receives: (settings, command records, set-point records,
+# state records, gains), one record per aircraft in the last four.
 SLC_SETTINGS = ("mode", "inner_period", "outer_period", "dt")
 
 
 @kernel(inline="always")
-def slc_step(i, step, x, wind, params, arrays, controls) -> None:
+def slc_bind(i, arrays):
+    """Aircraft ``i``'s view of the autopilot's flat tuple ``(settings, command,
+    setpoint, state, gains)`` (the contract of
+    :func:`aeroswarm.vehicles.fixed_wing.step.controller_bind`): the float array of
+    :data:`SLC_SETTINGS` as scalars (the mode and the periods [steps] as integers) and
+    aircraft ``i``'s records of the other four (records, not rows of arrays: rule 5 of
+    :mod:`aeroswarm.core.kernel`); the washout's decay per inner period is computed
+    here, once, not at every step."""
+    settings, gain = arrays[0], arrays[4][i]
+    inner_period, dt = int(settings[1]), settings[3]
+    decay = math.exp(-gain.yaw_damper_pole * (inner_period * dt))  # the washout's, per loop
+    return (
+        (int(settings[0]), inner_period, int(settings[2]), dt, decay),
+        arrays[1][i], arrays[2][i], arrays[3][i], gain,
+    )  # fmt: skip
+
+
+@kernel(inline="always")
+def slc_step(i, step, x, wind, params, bound, controls) -> None:
     """The autopilot at physics step ``step`` (the contract of
     :func:`aeroswarm.vehicles.fixed_wing.step.controller_step`): the outer loop every
     ``outer_period`` steps (with the airspeed of the true air data), the inner loop
-    every ``inner_period``. ``arrays`` is the flat tuple ``(settings, *command,
-    *setpoint, *state, gains)``, settings the float array of :data:`SLC_SETTINGS`."""
-    settings = arrays[0]
-    mode, inner_period, outer_period = int(settings[0]), int(settings[1]), int(settings[2])
-    dt = settings[3]
-    command = FixedWingCommand(*arrays[_COMMAND:_SETPOINT])
-    setpoint = FixedWingSetpoint(*arrays[_SETPOINT:_STATE])
-    state = FixedWingAutopilotState(*arrays[_STATE:_GAINS])
-    gain = arrays[_GAINS][i]
+    every ``inner_period``. ``bound`` is what :func:`slc_bind` returned for aircraft
+    ``i``."""
+    settings, command, setpoint, state, gain = bound
+    mode, inner_period, outer_period, dt, decay = settings
     if step % outer_period == 0:
         airspeed = air_data(x, wind[0], wind[1], wind[2])[3]
-        outer_loop(i, x, mode, command, gain, state, setpoint, airspeed, outer_period * dt)
+        outer_loop(x, mode, command, gain, state, setpoint, airspeed, outer_period * dt)
     if step % inner_period == 0:
-        inner_loop(i, x, mode, command, gain, state, setpoint, inner_period * dt, controls)
+        inner_loop(x, mode, command, gain, state, setpoint, decay, controls)

@@ -18,10 +18,12 @@ from aeroswarm.control.fixed_wing.autopilot import (
     FixedWingAutopilotState,
     FixedWingMode,
     FixedWingSetpoint,
+    slc_bind,
     slc_step,
 )
 from aeroswarm.control.fixed_wing.gains import FixedWingAutopilotDesign, design_gains
 from aeroswarm.core.clock import Clock
+from aeroswarm.core.records import records_of
 from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles.commands import CommandMode
 from aeroswarm.vehicles.fixed_wing.commands import COURSE, SURFACES, FixedWingCommand
@@ -38,6 +40,7 @@ DESIGN = Section(
 class FixedWingController:
     """The autopilot of a group of aircraft, designed at the trim it starts them in."""
 
+    bind = staticmethod(slc_bind)
     step = staticmethod(slc_step)
 
     def __init__(self, setup: GroupSetup, mode: CommandMode) -> None:
@@ -61,13 +64,12 @@ class FixedWingController:
             parameters, self.trim, design, n, setup.gravity, setup.air_density
         )
         self.command = FixedWingCommand.create(n, design.trim_airspeed, self.trim.controls)
-        self.setpoint = FixedWingSetpoint(
-            roll=np.zeros(n), pitch=np.zeros(n), altitude_zone=np.zeros(n, dtype=np.int8)
-        )
+        self.setpoint = FixedWingSetpoint.create(n)
         self.state = FixedWingAutopilotState.create(n)
         settings = np.array([int(FixedWingMode[mode.name.upper()]), inner_period, outer_period,
                              clock.dt], dtype=float)  # fmt: skip
-        self._arrays = (settings, *self.command, *self.setpoint, *self.state, self.gains)
+        self._arrays = (settings, self.command.records, records_of(self.setpoint),
+                        records_of(self.state), self.gains)  # fmt: skip
 
     def arrays(self) -> tuple:
         """What the kernel step receives: one flat tuple of arrays, the same every call."""

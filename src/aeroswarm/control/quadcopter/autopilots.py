@@ -23,8 +23,6 @@ from aeroswarm.control.quadcopter.cascade_state import (
     SETPOINT_DTYPE,
     QuadcopterAutopilotState,
     QuadcopterSetpoint,
-    record_views,
-    records_of,
 )
 from aeroswarm.control.quadcopter.gains import (
     QUADCOPTER_LIMIT_PRESETS,
@@ -48,6 +46,7 @@ from aeroswarm.control.quadcopter.linear_law import (
     linear_law_step,
 )
 from aeroswarm.core.clock import Clock
+from aeroswarm.core.records import record_views, records_of
 from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles.commands import CommandMode
 from aeroswarm.vehicles.kinds import GroupSetup

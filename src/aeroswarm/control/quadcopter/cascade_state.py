@@ -11,22 +11,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from aeroswarm.core.records import record_views
+
 THRUST_HEADROOM = 0.9  # share of full thrust the outer loops may ask for; the rest is for torques
-
-
-def record_views(kind: type, dtype: np.dtype, n: int, fill: float = 0.0):
-    """A named tuple ``kind`` of views of a new record array (``n`` records of ``dtype``,
-    every field ``fill``): the Python side sees arrays, a kernel one record per drone."""
-    records = np.zeros(n, dtype=dtype)
-    for name in dtype.names:
-        if records[name].dtype.kind == "f":
-            records[name] = fill
-    return kind(*(records[name] for name in kind._fields))
-
-
-def records_of(views) -> np.ndarray:
-    """The record array behind a named tuple made by :func:`record_views`."""
-    return views[0].base
 
 
 SETPOINT_DTYPE = np.dtype(

@@ -13,8 +13,24 @@ import numpy as np
 
 from aeroswarm.vehicles.commands import DEGREE, CommandAxis, CommandMode
 
+COMMAND_DTYPE = np.dtype(
+    [
+        ("airspeed", np.float64),  # m/s
+        ("altitude", np.float64),  # m
+        ("course", np.float64),  # rad
+        ("roll_feedforward", np.float64),  # rad
+        ("surfaces", np.float64, (4,)),  # δe, δa, δr [rad], δt [0, 1]
+    ],
+    align=True,
+)
+"""One aircraft's commands as a record: what an autopilot's kernel reads (see
+:mod:`aeroswarm.core.kernel`, rule 5)."""
+
 
 class FixedWingCommand(NamedTuple):
+    """Commands of a group (one row per aircraft); each mode reads its own fields. The
+    arrays are views of one record array of :data:`COMMAND_DTYPE` (``records``)."""
+
     airspeed: np.ndarray  # (N,) m/s
     altitude: np.ndarray  # (N,) m
     course: np.ndarray  # (N,) rad, from north, clockwise
@@ -23,13 +39,17 @@ class FixedWingCommand(NamedTuple):
 
     @classmethod
     def create(cls, n: int, airspeed: float, surfaces: np.ndarray) -> FixedWingCommand:
-        return cls(
-            airspeed=np.full(n, airspeed),
-            altitude=np.zeros(n),
-            course=np.zeros(n),
-            roll_feedforward=np.zeros(n),
-            surfaces=np.tile(surfaces, (n, 1)),
-        )
+        """Commands of ``n`` aircraft at ``airspeed`` [m/s] with the ``surfaces`` (4,),
+        views of a new record array."""
+        records = np.zeros(n, dtype=COMMAND_DTYPE)
+        records["airspeed"] = airspeed
+        records["surfaces"] = surfaces
+        return cls(*(records[name] for name in cls._fields))
+
+    @property
+    def records(self) -> np.ndarray:
+        """The record array (N,) of :data:`COMMAND_DTYPE` the fields are views of."""
+        return self.airspeed.base
 
 
 def _wave(high: float, low: float, half_period: float) -> dict[str, float]:

@@ -7,7 +7,8 @@ set-points and states, the trim it was designed at (where the aircraft start), a
 Numba step that the fused tick kernel (:mod:`~aeroswarm.vehicles.fixed_wing.step`)
 inlines. A controller provides ``name``, ``mode``, ``command`` (a
 :class:`~aeroswarm.vehicles.fixed_wing.commands.FixedWingCommand`), ``trim`` (a
-:class:`~aeroswarm.vehicles.fixed_wing.trim.Trim`), ``step`` (see
+:class:`~aeroswarm.vehicles.fixed_wing.trim.Trim`), ``bind`` and ``step`` (see
+:func:`~aeroswarm.vehicles.fixed_wing.step.controller_bind` and
 :func:`~aeroswarm.vehicles.fixed_wing.step.controller_step`), ``arrays()``,
 ``reset(controls, angular_velocity_body)``, ``record_fields()`` and
 ``velocity_response_time``.
@@ -57,7 +58,7 @@ class FixedWingGroup(ControlledGroup):
         )
         self.controls = np.tile(self.trim.controls, (n, 1))
         self._course = np.zeros(n)
-        self._tick = tick_kernel(controller.step)
+        self._tick = tick_kernel(controller.bind, controller.step)
 
     # -- set-up ---------------------------------------------------------------------
 

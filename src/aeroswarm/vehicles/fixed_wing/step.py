@@ -3,8 +3,10 @@
 As for quadcopters (:mod:`aeroswarm.vehicles.quadcopter.step`): one kernel call
 advances every aircraft through a whole tick, the autopilot's step at every physics
 step (it runs the loops that are due) and the dynamics with the surfaces and throttle
-held between its updates. :func:`tick_kernel` compiles the loop once per autopilot
-step with the signature of :func:`controller_step`.
+held between its updates. The autopilot is a pair of Numba functions with the
+signatures of :func:`controller_bind` (once per aircraft and kernel call: it hands the
+step the aircraft's records, see rule 5 of :mod:`aeroswarm.core.kernel`) and
+:func:`controller_step`; :func:`tick_kernel` compiles the loop once per pair.
 """
 
 from __future__ import annotations
@@ -42,15 +44,27 @@ class StepSettings(NamedTuple):
 
 
 @kernel(inline="always")
-def controller_step(i, step, x, wind, params, arrays, controls) -> None:
+def controller_bind(i, arrays):
+    """The contract of a fixed-wing autopilot's binding (this one passes ``arrays`` on).
+
+    Called once per aircraft ``i`` and kernel call, before its physics steps:
+    ``arrays`` is the autopilot's own flat tuple of arrays (a nested tuple cannot enter
+    a parallel loop); what it returns (aircraft ``i``'s records, settings as scalars) is
+    what every :func:`controller_step` of the call receives as ``bound``."""
+    return arrays
+
+
+@kernel(inline="always")
+def controller_step(i, step, x, wind, params, bound, controls) -> None:
     """The contract of a fixed-wing autopilot's kernel step (this one holds the controls).
 
     Called for aircraft ``i`` at every physics step ``step``, before the dynamics
     advance: ``x`` its state (layout of :mod:`~aeroswarm.vehicles.fixed_wing.dynamics`),
-    ``wind`` the NED wind (3-tuple) [m/s], ``params`` its physics record, ``arrays`` the
-    autopilot's own flat tuple of arrays. When a loop is due it writes δe, δa, δr [rad] and δt
-    into ``controls`` (4,). The loops below call this name; :func:`tick_kernel` compiles
-    copies of them in which it is the autopilot's step.
+    ``wind`` the NED wind (3-tuple) [m/s], ``params`` its physics record, ``bound`` what
+    :func:`controller_bind` returned for it. When a loop is due it writes δe, δa, δr [rad] and δt
+    into ``controls`` (4,). Compile both with ``@kernel(inline="always")``. The loops
+    below call these names; :func:`tick_kernel` compiles copies of them in which they are
+    the autopilot's.
     """
 
 
@@ -70,10 +84,12 @@ def _advance_aircraft(
     wind_n, wind_e, wind_d = wind_ned[i, 0], wind_ned[i, 1], wind_ned[i, 2]
     wind = (wind_n, wind_e, wind_d)
     inverse_dt = 1.0 / dt
+    bound = controller_bind(i, arrays)
     for k in range(n_steps):
         step = first_step + k
-        controller_step(i, step, x, wind, params, arrays, surfaces)
-        x_previous[:] = x
+        controller_step(i, step, x, wind, params, bound, surfaces)
+        for j in range(STATE_SIZE):
+            x_previous[j] = x[j]
         integrate(
             x, surfaces, params, gravity, air_density, wind_n, wind_e, wind_d, dt, method, work
         )
@@ -81,10 +97,11 @@ def _advance_aircraft(
             x, x_previous, params, i, status.code, status.time, status.cause, status.value,
             (step + 1) * dt, dt,
         )  # fmt: skip
-        for j in range(3):
-            state.acceleration_ned[i, j] = (x[VELOCITY + j] - x_previous[VELOCITY + j]) * inverse_dt
         if not alive:
             break
+    if n_steps > 0:  # the mean acceleration over the last step
+        for j in range(3):
+            state.acceleration_ned[i, j] = (x[VELOCITY + j] - x_previous[VELOCITY + j]) * inverse_dt
     _, _, _, airspeed, alpha, beta = air_data(x, wind_n, wind_e, wind_d)
     state.air_data[i, 0], state.air_data[i, 1], state.air_data[i, 2] = airspeed, alpha, beta
     store_state(state, i, x)
@@ -106,12 +123,13 @@ def _advance_all(state, status, physics, controls, wind_ned, arrays, settings, f
 
 
 @functools.cache
-def tick_kernel(step: Callable) -> DroneLoop:
-    """The tick loop of aircraft flown by the autopilot step ``step``, compiled for it.
+def tick_kernel(bind: Callable, step: Callable) -> DroneLoop:
+    """The tick loop of aircraft flown by the autopilot ``bind`` and ``step`` (see
+    :func:`controller_bind`, :func:`controller_step`), compiled for them.
 
     ``loop(n, state, status, physics, controls, wind_ned, arrays, settings, first_step,
     n_steps)`` returns how many aircraft changed status.
     """
-    name = kernel_name(step)
-    aircraft = kernel(twin(_advance_aircraft, name, controller_step=step))
+    name = kernel_name(step, bind)
+    aircraft = kernel(twin(_advance_aircraft, name, controller_bind=bind, controller_step=step))
     return DroneLoop(twin(_advance_all, name, _advance_aircraft=aircraft), PARALLEL_FROM_HEAVY)
