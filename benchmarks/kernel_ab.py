@@ -1,13 +1,14 @@
-"""The fused quadcopter tick of an earlier revision against this checkout's, in one process.
+"""The fused tick of an earlier revision against this checkout's, in one process.
 
     python benchmarks/kernel_ab.py 92035de                 # N = 2,000, one thread
     NUMBA_NUM_THREADS=2 python benchmarks/kernel_ab.py 92035de --drones 100
+    python benchmarks/kernel_ab.py 465b463 --vehicle fixed-wing
 
 ``aeroswarm bench`` on a shared machine varies by more than the few per cent a refactor
 may cost, so this times the kernels themselves: the revision's ``src/aeroswarm`` is
 copied (``git archive``) into a temporary folder as the package ``aeroswarm_then``,
-both build the same scenario (``controller``, commands at 5 Hz) and, after 0.5 s of
-flight, ``group.advance`` runs ``--calls`` calls of ``--steps`` physics steps on each,
+both build the same scenario (``controller``, commands at 5 Hz, quadcopters or the
+``--vehicle``) and, after 0.5 s of flight, ``group.advance`` runs ``--calls`` calls of ``--steps`` physics steps on each,
 interleaved, ``--rounds`` times. It prints the best process time of each and their
 ratio (now / then; above 1: this checkout is slower), and the median of the rounds'
 ratios (the two run in alternating order). The revision must have
@@ -61,6 +62,7 @@ def main() -> None:
     parser.add_argument("--calls", type=int, default=10)
     parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--vehicle", default="quadcopter", help="the kind flown (fixed-wing…)")
     arguments = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         unpack_revision(arguments.revision, Path(folder))
@@ -73,7 +75,7 @@ def main() -> None:
         for label, package in packages.items():
             sim = package.Simulation.from_scenario(
                 "controller", drones=arguments.drones, record=False, plots=False,
-                rates={"command_hz": 5.0},
+                rates={"command_hz": 5.0}, vehicle=arguments.vehicle,
             )  # fmt: skip
             sim.run(0.5)
             groups[label] = sim.group
