@@ -6,15 +6,14 @@
 
 ``aeroswarm bench`` on a shared machine varies by more than the few per cent a refactor
 may cost, so this times the kernels themselves: the revision's ``src/aeroswarm`` is
-copied (``git archive``) into a temporary folder as the package ``aeroswarm_then``,
-both build the same scenario (``controller``, commands at 5 Hz, quadcopters or the
-``--vehicle``) and, after 0.5 s of flight, ``group.advance`` runs ``--calls`` calls of ``--steps`` physics steps on each,
-interleaved, ``--rounds`` times. It prints the best process time of each and their
-ratio (now / then; above 1: this checkout is slower), and the median of the rounds'
-ratios (the two run in alternating order). The revision must have
-``aeroswarm.Simulation.from_scenario`` and a group with ``advance(first_step,
-n_steps, dt)``.
-"""
+copied (``git archive``) into a temporary folder as the package ``aeroswarm_then``, both
+build the same scenario (``controller``, commands at 5 Hz, quadcopters or the
+``--vehicle``) and, after 0.5 s of flight, ``group.advance`` runs ``--calls`` calls of
+``--steps`` physics steps on each, interleaved, ``--rounds`` times. It prints the best
+process time of each and their ratio (now / then; above 1: this checkout is slower), and
+the median of the rounds' ratios (the two run in alternating order). The revision must
+have ``aeroswarm.Simulation.from_scenario`` and a group with ``advance(first_step,
+n_steps, dt)``."""
 
 from __future__ import annotations
 
