@@ -117,6 +117,7 @@ def run_benchmarks(
     """Run every case (``quick``: smaller sizes and shorter runs, for tests)."""
     scale = 0.1 if quick else 1.0
     big = 1_000 if quick else 10_000
+    huge = 10 * big if quick else 100 * big  # the million-agent cases
     quadcopter = "quadcopter + velocity autopilot"
     runs, main_job_s = (1, 2.0) if quick else (3, 60.0)  # the command cases
     fast_flock = dict(fidelity="fast", obstacles="none", rates=FAST_FLOCK_RATES)
@@ -141,7 +142,7 @@ def run_benchmarks(
         ),
         lambda: _time_engine(
             "flocking, fast: Olfati-Saber, physics and swarm 20 Hz",
-            100 * big,
+            huge,
             1.0 * scale,
             "flocking",
             **fast_flock,
@@ -195,12 +196,12 @@ def run_benchmarks(
         ),
         lambda: _time_command(
             "command: memory, fast flocking, default recording",
-            100 * big // (10 if quick else 1),
+            huge,
             [
                 "run",
                 "flocking",
                 "--set",
-                f"drones={100 * big // (10 if quick else 1)}",
+                f"drones={huge}",
                 "--set",
                 f"duration={2.0 * scale:g}",
                 "--set",
