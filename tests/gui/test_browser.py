@@ -103,11 +103,16 @@ def serve_folder(folder: Path):
         server.server_close()
 
 
-def test_start_steer_pause_reset_in_chromium(gui, page):
+def open_fast_flock(gui, page, drones: int) -> None:
+    """Open the GUI's page and set a flock of ``drones`` fast point masses."""
     page.goto(gui.url)
     page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
-    page.get_by_label("Drones", exact=True).fill("12")
+    page.get_by_label("Drones", exact=True).fill(str(drones))
     choose(page, "Fidelity", "fast")
+
+
+def test_start_steer_pause_reset_in_chromium(gui, page):
+    open_fast_flock(gui, page, 12)
     page.get_by_label("Wind speed [m/s]", exact=True).fill("4")
     page.get_by_label("Duration [s]", exact=True).fill("600")  # not over before the steering
     page.get_by_role("button", name="Start").click()
@@ -179,10 +184,7 @@ def test_standalone_html_replay_draws(tmp_path, page):
 
 
 def test_plots_show_seconds_and_a_later_tab_sees_the_runs_buttons(gui, page):
-    page.goto(gui.url)
-    page.get_by_label("Drones", exact=True).wait_for(timeout=30_000)
-    page.get_by_label("Drones", exact=True).fill("8")
-    choose(page, "Fidelity", "fast")
+    open_fast_flock(gui, page, 8)
     page.get_by_label("Duration [s]", exact=True).fill("3")
     choose(page, "Pacing", "as fast as possible")
     page.get_by_role("button", name="Start").click()
