@@ -47,3 +47,38 @@ def test_step_advances_one_tick_and_run_stops_on_time():
     assert sim.step_index == 10  # command generator at 50 Hz, nothing faster
     sim.run(0.014)  # 7 physics steps, not a whole tick: the run stops on time anyway
     assert sim.step_index == 17
+
+
+def test_a_quiet_command_generator_is_called_near_its_switches_only_and_changes_nothing(
+    monkeypatch,
+):
+    """quiet_until lets the ticks span from one switch of the waves to the next: far fewer
+    calls than its 50 Hz samples, the same flight bit for bit as sampling every time."""
+    import numpy as np
+
+    from aeroswarm.stages.command import CommandGenerator, SquareWave, next_switch
+
+    wave = SquareWave(high=2.0, low=-1.0, half_period=1.5, delay=0.5)
+    assert next_switch(wave, 0.0) == 0.5 and next_switch(wave, 0.7) == 2.0
+    assert next_switch(wave, 2.0) <= 2.0 + 1e-12  # at a switch: never a later one
+    assert next_switch(3.0, 1.0) == float("inf")
+
+    calls = []
+    call = CommandGenerator.__call__
+    monkeypatch.setattr(
+        CommandGenerator, "__call__", lambda self, sim: (calls.append(1), call(self, sim))
+    )
+
+    def fly() -> np.ndarray:
+        calls.clear()
+        sim = Simulation.from_scenario("controller", drones=3, record=False, plots=False)
+        sim.run(6.0)
+        return sim.group.position_ned.copy()
+
+    quiet = fly()
+    quiet_calls = len(calls)
+    monkeypatch.setattr(CommandGenerator, "quiet_until", lambda self, sim: 0.0)
+    every = fly()
+    assert len(calls) == 300  # 6 s at 50 Hz
+    assert quiet_calls < 30
+    assert np.array_equal(quiet, every)
