@@ -6,9 +6,9 @@ formulas of Shkel & Lumelsky (2001) / LaValle, *Planning Algorithms* (2006) §15
 distance d and angles α, β relative to the line between the end points, scaled by R.
 Those formulas measure angles counter-clockwise in an x–y plane; in the (north, east)
 plane a counter-clockwise "L" there is a right (clockwise) turn seen from above, so the
-words swap letters. The module implements the four CSC words only (as the book's
-path manager does), so the comparison is on the shortest CSC word; for how many
-configurations a CCC word would be shorter, see test_ccc_words_are_rarely_shorter.
+words swap letters. Every CCC candidate of the reference is checked by flying its three
+arcs to the end pose. The module's default searches all six words; ``words="csc"``
+the book's four.
 """
 
 from __future__ import annotations
@@ -105,9 +105,9 @@ def configurations():
     return start, chi_s, end, chi_e, radius
 
 
-def test_lengths_match_the_independent_formulas(configurations):
+def test_csc_lengths_match_the_independent_formulas(configurations):
     start, chi_s, end, chi_e, radius = configurations
-    paths = dubins_paths(start, chi_s, end, chi_e, radius)
+    paths = dubins_paths(start, chi_s, end, chi_e, radius, words="csc")
     for i in range(len(radius)):
         reference = _csc_reference(start[i], chi_s[i], end[i], chi_e[i], radius[i])
         word = min(reference, key=reference.get)
@@ -115,21 +115,80 @@ def test_lengths_match_the_independent_formulas(configurations):
         assert WORDS[paths["word"][i]] == word, i
 
 
-def test_ccc_words_are_rarely_shorter(configurations):
-    """Where the true shortest path is CCC the CSC answer is longer: count those cases."""
-    start, chi_s, end, chi_e, radius = configurations
-    paths = dubins_paths(start, chi_s, end, chi_e, radius)
-    ccc = np.array([_ccc_reference(*c) for c in zip(*configurations, strict=True)])
-    shorter = ccc < paths["length"] - 1e-9
-    assert 0 < shorter.sum() < 0.1 * len(ccc)  # end points close for their radius
+def _close_configurations(m=1000):
+    """End poses within 2R of the start: where CCC words win most often."""
+    rng = np.random.default_rng(1957)
+    radius = rng.uniform(5, 50, m)
+    start = np.column_stack([rng.uniform(-100, 100, (m, 2)), rng.uniform(-120, -80, m)])
+    offset = rng.uniform(-2, 2, (m, 2)) * radius[:, None]
+    end = np.column_stack([start[:, :2] + offset, start[:, 2]])
+    chi_s, chi_e = rng.uniform(-math.pi, math.pi, (2, m))
+    return start, chi_s, end, chi_e, radius
+
+
+@pytest.mark.parametrize("kind", ["random", "close"])
+def test_all_six_words_match_the_independent_search(configurations, kind):
+    """The default (all six words) is the shortest of the reference's six words (CSC
+    closed forms, CCC closed forms each flown to the end pose), to 1e-6 m."""
+    cases = configurations if kind == "random" else _close_configurations()
+    paths = dubins_paths(*cases)
+    for i, case in enumerate(zip(*cases, strict=True)):
+        csc = _csc_reference(*case)
+        shortest = min(min(csc.values()), _ccc_reference(*case))
+        assert paths["length"][i] == pytest.approx(shortest, abs=1e-6), i
+
+
+def test_ccc_words_win_only_for_close_end_circles(configurations):
+    """All six words are never longer than CSC alone, shorter in some cases, and only
+    when the end points are close for their radius (end circles < 4R apart)."""
+    start, chi_s, end, chi_e, radius = _close_configurations()
+    csc = dubins_paths(start, chi_s, end, chi_e, radius, words="csc")
+    full = dubins_paths(start, chi_s, end, chi_e, radius)
+    assert np.all(full["length"] <= csc["length"] + 1e-12)
+    shorter = full["length"] < csc["length"] - 1e-9
+    assert 0.1 * len(radius) < shorter.sum() < len(radius)
+    np.testing.assert_array_equal(shorter, full["word"] >= 4)
     gap = np.linalg.norm((end - start)[:, :2], axis=1)
-    # CCC needs its end circles < 4R apart, and each end point is R from its circle.
     assert np.all(gap[shorter] < 6 * radius[shorter])
+    few = dubins_paths(*configurations)["word"] >= 4  # far-apart poses: rarely CCC
+    assert 0 < few.sum() < 0.1 * len(few)
+
+
+def test_ccc_circles_touch_and_the_course_is_continuous():
+    start, chi_s, end, chi_e, radius = _close_configurations()
+    p = dubins_paths(start, chi_s, end, chi_e, radius)
+    ccc = p["word"] >= 4
+    p, r = p[ccc], radius[ccc]
+    h = slice(0, 2)
+    np.testing.assert_allclose(p["middle_direction"], -p["start_direction"])
+    np.testing.assert_allclose(p["end_direction"], p["start_direction"])
+    for z, first, second in (("z1", "start_center", "middle_center"),
+                             ("z2", "middle_center", "end_center")):  # fmt: skip
+        for centre in (first, second):
+            np.testing.assert_allclose(np.linalg.norm((p[z] - p[centre])[:, h], axis=1), r)
+        np.testing.assert_allclose(np.linalg.norm((p[first] - p[second])[:, h], axis=1), 2 * r)
+    # q1 and q2: the velocity of both circles where they touch (λ e_d × radius).
+    for z, q, circles in (
+        ("z1", "q1", (("start_center", "start_direction"), ("middle_center", "middle_direction"))),
+        ("z2", "q2", (("middle_center", "middle_direction"), ("end_center", "end_direction"))),
+    ):
+        for centre, direction in circles:
+            radial = (p[z] - p[centre])[:, h] / r[:, None]
+            velocity = p[direction][:, None] * np.column_stack([-radial[:, 1], radial[:, 0]])
+            np.testing.assert_allclose(velocity, p[q][:, h], atol=1e-9)
+    np.testing.assert_allclose(p["length"], r * (p["start_arc"] + p["middle_arc"] + p["end_arc"]))
+    assert np.all(p["middle_arc"] > math.pi)  # an optimal CCC word's middle arc exceeds π
+    assert np.all(p["line_length"] == 0.0)
+
+
+def test_words_must_be_all_or_csc():
+    with pytest.raises(ConfigError, match=r"words: must be 'all' or 'csc' \(got 'ccc'\)"):
+        dubins_paths([[0, 0, 0]], [0.0], [[1, 0, 0]], [0.0], 1.0, words="ccc")
 
 
 def test_switching_points_lie_on_the_circles_and_the_line_is_tangent(configurations):
     start, chi_s, end, chi_e, radius = configurations
-    p = dubins_paths(start, chi_s, end, chi_e, radius)
+    p = dubins_paths(start, chi_s, end, chi_e, radius, words="csc")
     horizontal = slice(0, 2)
     for z, centre in (
         (p["z1"], p["start_center"]),
@@ -166,20 +225,25 @@ def test_switching_points_lie_on_the_circles_and_the_line_is_tangent(configurati
     )
 
 
-def test_polyline_runs_from_start_to_end_with_the_right_length(configurations):
-    start, chi_s, end, chi_e, radius = configurations
+@pytest.mark.parametrize("kind", ["random", "close"])
+def test_polyline_runs_from_start_to_end_with_the_right_length(configurations, kind):
+    start, chi_s, end, chi_e, radius = (
+        configurations if kind == "random" else _close_configurations()
+    )
     p = dubins_paths(start, chi_s, end, chi_e, radius)
     k = 200
     points = dubins_points(p, k)
+    assert points.shape == (len(radius), 3 * k + 3, 3)
     np.testing.assert_allclose(points[:, 0], start, atol=1e-9)
     np.testing.assert_allclose(points[:, -1], end, atol=1e-9)
-    np.testing.assert_allclose(points[:, k], p["z1"], atol=1e-9)
-    np.testing.assert_allclose(points[:, k + 1], p["z2"], atol=1e-9)
+    for index, z in ((k, "z1"), (k + 1, "z1"), (2 * k + 1, "z2"), (2 * k + 2, "z2")):
+        # (a CCC middle circle is flown at the end's altitude: compared horizontally)
+        np.testing.assert_allclose(points[:, index, :2], p[z][:, :2], atol=1e-9)
+    np.testing.assert_allclose(points[:, [k, 2 * k + 2]], p[["z1", "z2"]].tolist(), atol=1e-9)
     chords = np.linalg.norm(np.diff(points[..., :2], axis=1), axis=2).sum(axis=1)
     # K chords of an arc α have total length 2RK sin(α/2K) ≤ Rα.
-    expected = p["line_length"] + 2 * radius * k * (
-        np.sin(p["start_arc"] / (2 * k)) + np.sin(p["end_arc"] / (2 * k))
-    )
+    arcs = sum(np.sin(p[arc] / (2 * k)) for arc in ("start_arc", "middle_arc", "end_arc"))
+    expected = p["line_length"] + 2 * radius * k * arcs
     np.testing.assert_allclose(chords, expected, rtol=1e-9)
     assert np.all(np.abs(chords - p["length"]) < 1e-4 * p["length"])
 
@@ -199,6 +263,13 @@ def test_hand_computed_paths():
     p = dubins_paths([[0, 0, -50]], [0.0], [[20, 70, -80]], [math.pi / 2], 20.0)
     assert p["start_center"][0, 2] == -50 and p["end_center"][0, 2] == -80
     np.testing.assert_allclose(p["q1"][0], np.array([0, 50, -30]) / math.hypot(50, 30))
+    # Back to the start point, heading the other way: RLR whose circles form an
+    # equilateral triangle of side 2R, arcs 60° + 300° + 60° = 7π/3 R (CSC: 3π R + 2R).
+    p = dubins_paths([[0, 0, 0]], [0.0], [[0, 0, 0]], [math.pi], 1.0)
+    assert WORDS[p["word"][0]] == "RLR" and p["length"][0] == pytest.approx(7 * math.pi / 3)
+    np.testing.assert_allclose(p["middle_center"][0], [math.sqrt(3), 0, 0], atol=1e-12)
+    p = dubins_paths([[0, 0, 0]], [0.0], [[0, 0, 0]], [math.pi], 1.0, words="csc")
+    assert p["length"][0] == pytest.approx(3 * math.pi + 2)
 
 
 def test_radius_must_be_positive():

@@ -11,7 +11,7 @@ import pytest
 
 from aeroswarm.errors import ConfigError
 from aeroswarm.guidance import path_manager as pm
-from aeroswarm.guidance.dubins import dubins_paths, dubins_points
+from aeroswarm.guidance.dubins import WORDS, dubins_paths, dubins_points
 from aeroswarm.guidance.path_follower import COMMAND_DTYPE, PathFollowerParameters, follow_paths
 from aeroswarm.guidance.path_manager import (
     ManagerState,
@@ -19,6 +19,7 @@ from aeroswarm.guidance.path_manager import (
     PathManagerConfig,
     pad_waypoints,
 )
+from aeroswarm.guidance.paths import PathKind
 from tests.guidance.kinematics import FixedWing, Multirotor, fly
 
 # The seed's Dubins list (listing 6): north, east, down, course [deg]; flown at 5 m/s.
@@ -108,6 +109,39 @@ def test_the_seeds_waypoints_are_flown_in_order(mode, vehicle):
         assert _distance_to_polyline(track[:finished, 0], planned).max() < 1.0
 
 
+# Two U-turns closer than the turn radius (both RLR), then a straight leg north (LSR).
+U_TURNS = np.array(
+    [[0, 0, -100, 0], [5, 0, -100, 180], [0, 1, -100, 0], [30, 0, -100, 0]], dtype=float
+)
+
+
+@pytest.mark.parametrize(
+    "vehicle",
+    [
+        Multirotor([[0, 0, -100]]),
+        FixedWing([[0, 0, -100]], 0.0, airspeed=5.0, course_time_constant=0.2),
+    ],
+    ids=["multirotor", "fixed-wing"],
+)
+def test_circle_circle_circle_paths_are_flown_through_their_middle_circle(vehicle):
+    manager = _manager(U_TURNS, "dubins", speed=5.0, radius=5.0)
+    courses = np.radians(U_TURNS[:, 3])
+    paths = dubins_paths(U_TURNS[:-1, :3], courses[:-1], U_TURNS[1:, :3], courses[1:], 5.0)
+    assert [WORDS[word] for word in paths["word"]] == ["RLR", "RLR", "LSR"]
+    track, targets, states = _fly(manager, vehicle, 40.0)
+    ticks, left = _switches(targets)
+    assert left.tolist() == [1, 2]
+    assert {ManagerState.MIDDLE_ARC_LONG, ManagerState.MIDDLE_ARC} <= set(states[:, 0].tolist())
+    finished = np.argmax(states[:, 0] == ManagerState.HOLD)
+    for tick, waypoint in zip([*ticks, finished], [1, 2, 3], strict=True):
+        assert np.linalg.norm(track[tick, 0] - U_TURNS[waypoint, :3]) < 0.5
+    planned = dubins_points(paths, 64).reshape(-1, 3)
+    assert _distance_to_polyline(track[:finished, 0], planned).max() < 1.0
+    # The book's four words only: the same waypoints, a longer way round.
+    csc = _manager(U_TURNS, "dubins", speed=5.0, radius=5.0, dubins_words="csc")
+    assert csc.dubins["word"][0] < 4
+
+
 @pytest.mark.parametrize("mode", ["lines", "fillets", "dubins"])
 def test_the_books_waypoints_are_flown_in_order(mode):
     if mode == "lines":
@@ -168,7 +202,7 @@ def test_hover_hold_for_a_multirotor_and_heading_along_the_last_leg():
     track, _, states = _fly(manager, Multirotor([[0, 0, -100]]), 500.0)
     assert states[-1, 0] == ManagerState.HOLD
     np.testing.assert_allclose(track[-1, 0], BOOK[-1, :3], atol=1e-3)
-    assert manager.paths["kind"][0] == pm.PathKind.HOVER
+    assert manager.paths["kind"][0] == PathKind.HOVER
     np.testing.assert_allclose(manager.paths["line_direction"][0], [1, 0, 0], atol=1e-12)
 
 
@@ -263,6 +297,7 @@ def test_parallel_kernel_matches_serial():
                     manager._end,
                     40.0,
                     0.0,
+                    True,
                 )
         assert managers[0].paths.tobytes() == managers[1].paths.tobytes(), mode
         np.testing.assert_array_equal(managers[0].state, managers[1].state)

@@ -60,6 +60,9 @@ class GuidanceConfig(StrictModel):
 
     speed: float = quantity(5.0, "m/s", "speed along the path", gt=0)
     turn_radius: float = quantity(10.0, "m", "radius of fillets and Dubins turns", gt=0)
+    dubins_words: Literal["all", "csc"] = Field(
+        "all", description="Dubins paths of all six words (RLR, LRL too), or csc: the book's four"
+    )
     end: Literal["hold", "loop", "continue"] = Field(
         "hold", description="after the last waypoint: hold | loop | continue (the seed's)"
     )

@@ -10,13 +10,8 @@ manager's state machine. Switching uses half-planes H(r, n) = {p : (p − r)ᵀ 
   H(w_i − (R/tan(ϱ/2)) q_{i−1}, q_{i−1}), then the orbit about
   c = w_i − (R/sin(ϱ/2)) (q_{i−1} − q_i)/‖q_{i−1} − q_i‖ with
   λ = sign(q_{i−1,n} q_{i,e} − q_{i−1,e} q_{i,n}) until H(w_i + (R/tan(ϱ/2)) q_i, q_i);
-* ``dubins``: waypoints with courses, joined by Dubins paths
-  (:mod:`aeroswarm.guidance.dubins`): start circle until H(z₁, q₁), line until
-  H(z₂, q₁), end circle until H(z₃, q₃). The book first waits on each circle for
-  H(z, −q); that is needed only for an arc of more than half a turn (otherwise the
-  drone starts outside H(z, q) already), so here it is done only then, and a drone that
-  overshoots a short arc a little does not fly a whole extra circle. Arcs of zero length
-  are skipped.
+* ``dubins``: waypoints with courses, joined by Dubins paths of all six words or the
+  four CSC ones (``dubins_words``), flown by :mod:`aeroswarm.guidance.dubins_route`.
 
 Consecutive duplicate waypoints (zero-length legs) are dropped. Past the last waypoint
 ``end`` decides: ``hold`` (hover over it, or orbit it when ``hold_radius`` > 0, for
@@ -27,7 +22,6 @@ last leg's line, or the last course for Dubins, the seed's behaviour).
 from __future__ import annotations
 
 import math
-from enum import IntEnum
 from typing import Any, Literal
 
 import numpy as np
@@ -37,29 +31,30 @@ from pydantic import Field
 from aeroswarm.config.base import StrictModel, quantity
 from aeroswarm.core.kernel import PARALLEL_FROM_LIGHT, drone_loop, kernel
 from aeroswarm.errors import ConfigError
-from aeroswarm.guidance.dubins import DUBINS_DTYPE, solve_dubins
-from aeroswarm.guidance.paths import PathKind, empty_paths
+from aeroswarm.guidance.dubins import DUBINS_DTYPE, WORD_SETS
+from aeroswarm.guidance.dubins_route import start_pair, step_dubins, write_dubins_path
+from aeroswarm.guidance.paths import empty_paths
+from aeroswarm.guidance.route import (
+    ENDS,
+    K_ORBIT,
+    LOOP_END,
+    S_FILLET,
+    S_HOLD,
+    S_LINE,
+    End,
+    ManagerState,
+    along,
+    finish,
+    set_line,
+    set_orbit,
+    unit,
+)
 
 Mode = Literal["lines", "fillets", "dubins"]
-End = Literal["hold", "loop", "continue"]
 MODES: tuple[Mode, ...] = ("lines", "fillets", "dubins")
-ENDS: tuple[End, ...] = ("hold", "loop", "continue")
 MINIMUM_WAYPOINTS = {"lines": 2, "fillets": 3, "dubins": 3}
 DUPLICATE_DISTANCE = 1e-6  # m: consecutive waypoints closer than this are one
-_ZERO_ARC = 1e-6  # m: an arc shorter than this is skipped
-
-
-class ManagerState(IntEnum):
-    """Where a drone is on its route (``PathManager.state``)."""
-
-    LINE = 0  # lines, fillets: the leg into the target waypoint; Dubins: the line z1 → z2
-    FILLET = 1  # the fillet at the target waypoint
-    START_ARC_LONG = 2  # Dubins start circle, arc > π: not yet back behind z1
-    START_ARC = 3  # Dubins start circle until H(z1, q1)
-    END_ARC_LONG = 4  # Dubins end circle, arc > π: not yet back behind z3
-    END_ARC = 5  # Dubins end circle until H(z3, q3)
-    HOLD = 6  # final (as are the values after it): over or around the last waypoint
-    CONTINUE = 7  # done: flying on along the last line
+__all__ = ["ManagerState", "PathManager", "PathManagerConfig", "pad_waypoints"]
 
 
 class PathManagerConfig(StrictModel):
@@ -73,19 +68,12 @@ class PathManagerConfig(StrictModel):
     hold_radius: float = quantity(
         0.0, "m", "hold: 0 hovers over the last waypoint, > 0 orbits it (aircraft)", ge=0
     )
+    dubins_words: Literal[WORD_SETS] = Field(
+        "all", description="Dubins paths of all six words, or csc: the book's four"
+    )
 
 
 _LINES, _DUBINS = MODES.index("lines"), MODES.index("dubins")
-_HOLD_END, _LOOP_END = ENDS.index("hold"), ENDS.index("loop")
-_S_LINE = int(ManagerState.LINE)
-_S_FILLET = int(ManagerState.FILLET)
-_S_START_ARC_LONG = int(ManagerState.START_ARC_LONG)
-_S_START_ARC = int(ManagerState.START_ARC)
-_S_END_ARC_LONG = int(ManagerState.END_ARC_LONG)
-_S_END_ARC = int(ManagerState.END_ARC)
-_S_HOLD = int(ManagerState.HOLD)
-_S_CONTINUE = int(ManagerState.CONTINUE)
-_K_LINE, _K_ORBIT, _K_HOVER = int(PathKind.LINE), int(PathKind.ORBIT), int(PathKind.HOVER)
 
 
 # ---------------------------------------------------------------------------------------
@@ -93,39 +81,9 @@ _K_LINE, _K_ORBIT, _K_HOVER = int(PathKind.LINE), int(PathKind.ORBIT), int(PathK
 
 
 @kernel(inline="always")
-def _unit(x, y, z):
-    norm = math.sqrt(x * x + y * y + z * z)
-    return x / norm, y / norm, z / norm
-
-
-@kernel(inline="always")
 def _leg(w, a, b):
     """Unit direction from waypoint a to waypoint b of one drone's list ``w`` (W, 3)."""
-    return _unit(w[b, 0] - w[a, 0], w[b, 1] - w[a, 1], w[b, 2] - w[a, 2])
-
-
-@kernel(inline="always")
-def _along(p, r, n):
-    """(p − r)ᵀ n for 3-vectors: p is in the half-plane H(r, n) where this is ≥ 0, and
-    in H(r, −n) where it is ≤ 0."""
-    return (p[0] - r[0]) * n[0] + (p[1] - r[1]) * n[1] + (p[2] - r[2]) * n[2]
-
-
-@kernel(inline="always")
-def _set_line(path, origin, qn, qe, qd, speed):
-    path.kind = _K_LINE
-    path.line_origin[0], path.line_origin[1], path.line_origin[2] = origin[0], origin[1], origin[2]
-    path.line_direction[0], path.line_direction[1], path.line_direction[2] = qn, qe, qd
-    path.speed = speed
-
-
-@kernel(inline="always")
-def _set_orbit(path, kind, cn, ce, cd, radius, direction, speed):
-    path.kind = kind
-    path.orbit_center[0], path.orbit_center[1], path.orbit_center[2] = cn, ce, cd
-    path.orbit_radius = radius
-    path.orbit_direction = direction
-    path.speed = speed
+    return unit(w[b, 0] - w[a, 0], w[b, 1] - w[a, 1], w[b, 2] - w[a, 2])
 
 
 @kernel(inline="always")
@@ -147,173 +105,77 @@ def _fillet(w, prev, corner, nxt, radius):
 
 
 @kernel(inline="always")
-def _start_pair(w, chi, a, b, dubins, radius):
-    """Solve the Dubins path w_a → w_b into the record ``dubins``; the state to start in."""
-    solve_dubins(
-        dubins, w[a, 0], w[a, 1], w[a, 2], chi[a], w[b, 0], w[b, 1], w[b, 2], chi[b], radius
-    )
-    if dubins.start_arc > math.pi:
-        return _S_START_ARC_LONG
-    return _S_START_ARC if dubins.start_arc * radius > _ZERO_ARC else _S_LINE
-
-
-@kernel(inline="always")
-def _write_dubins_path(state, dubins, path, speed):
-    if state == _S_LINE:
-        q1 = dubins.q1
-        _set_line(path, dubins.z1, q1[0], q1[1], q1[2], speed)
-    elif state in (_S_START_ARC_LONG, _S_START_ARC):
-        c = dubins.start_center
-        _set_orbit(path, _K_ORBIT, c[0], c[1], c[2], dubins.radius, dubins.start_direction, speed)
-    else:
-        c = dubins.end_center
-        _set_orbit(path, _K_ORBIT, c[0], c[1], c[2], dubins.radius, dubins.end_direction, speed)
-
-
-@kernel(inline="always")
-def _finish(end, last, qn, qe, qd, speed, path, hold_radius):
-    """Past the last waypoint ``last`` (3,), reached along (qn, qe, qd): set the final
-    path; returns the final state."""
-    _set_line(path, last, qn, qe, qd, speed)  # continue; hold: the heading to hover with
-    if end != _HOLD_END:
-        return _S_CONTINUE
-    kind = _K_ORBIT if hold_radius > 0.0 else _K_HOVER
-    _set_orbit(path, kind, last[0], last[1], last[2], hold_radius, 1.0, speed)
-    return _S_HOLD
-
-
-@kernel(inline="always")
-def _step_dubins(p, w, chi, speed, n, target, state, dubins, path, end, radius, hold_radius):
-    """One tick of the Dubins state machine; returns (target, state)."""
-    done = False
-    if state == _S_START_ARC_LONG:
-        if _along(p, dubins.z1, dubins.q1) <= 0.0:
-            state = _S_START_ARC
-    elif state == _S_START_ARC:
-        if _along(p, dubins.z1, dubins.q1) >= 0.0:
-            state = _S_LINE
-    elif state == _S_LINE:
-        if _along(p, dubins.z2, dubins.q1) >= 0.0:
-            state = _S_END_ARC_LONG if dubins.end_arc > math.pi else _S_END_ARC
-            done = dubins.end_arc * radius <= _ZERO_ARC
-    elif state == _S_END_ARC_LONG:
-        if _along(p, dubins.z3, dubins.q3) <= 0.0:
-            state = _S_END_ARC
-    elif _along(p, dubins.z3, dubins.q3) >= 0.0:
-        done = True
-    if done:
-        nxt = target + 1 if target + 1 < n else (0 if end == _LOOP_END else -1)
-        if nxt < 0:
-            qn, qe = math.cos(chi[target]), math.sin(chi[target])
-            return target, _finish(end, w[target], qn, qe, 0.0, speed[target], path, hold_radius)
-        state = _start_pair(w, chi, target, nxt, dubins, radius)
-        target = nxt
-    _write_dubins_path(state, dubins, path, speed[target])
-    return target, state
-
-
-@kernel(inline="always")
 def _step_legs(p, w, speed, n, target, state, path, mode, end, radius, hold_radius):
     """One tick of the lines or fillets state machine; returns (target, state)."""
     prev = target - 1 if target > 0 else n - 1
-    nxt = target + 1 if target + 1 < n else (0 if end == _LOOP_END else -1)
+    nxt = target + 1 if target + 1 < n else (0 if end == LOOP_END else -1)
     corner = w[target]
     qn, qe, qd = _leg(w, prev, target)
     if nxt < 0:  # the last leg
-        if _along(p, corner, (qn, qe, qd)) >= 0.0:
-            return target, _finish(end, corner, qn, qe, qd, speed[target], path, hold_radius)
+        if along(p, corner, (qn, qe, qd)) >= 0.0:
+            return target, finish(end, corner, qn, qe, qd, speed[target], path, hold_radius)
     elif mode == _LINES:
         bn, be, bd = _leg(w, target, nxt)
         sn, se, sd = qn + bn, qe + be, qd + bd
         if sn * sn + se * se + sd * sd < 1e-18:  # turning straight back: no bisector
             sn, se, sd = qn, qe, qd
-        if _along(p, corner, (sn, se, sd)) >= 0.0:
+        if along(p, corner, (sn, se, sd)) >= 0.0:
             prev, target = target, nxt
     else:
         straight, d, cn, ce, cd, lam = _fillet(w, prev, target, nxt, radius)
         if straight:
-            if _along(p, corner, (qn, qe, qd)) >= 0.0:
+            if along(p, corner, (qn, qe, qd)) >= 0.0:
                 prev, target = target, nxt
-        elif state == _S_LINE:
+        elif state == S_LINE:
             entry = (corner[0] - d * qn, corner[1] - d * qe, corner[2] - d * qd)
-            if _along(p, entry, (qn, qe, qd)) >= 0.0:
-                state = _S_FILLET
+            if along(p, entry, (qn, qe, qd)) >= 0.0:
+                state = S_FILLET
         else:
             bn, be, bd = _leg(w, target, nxt)
             exit_ = (corner[0] + d * bn, corner[1] + d * be, corner[2] + d * bd)
-            if _along(p, exit_, (bn, be, bd)) >= 0.0:
-                prev, target, state = target, nxt, _S_LINE
-        if state == _S_FILLET:
-            _set_orbit(path, _K_ORBIT, cn, ce, cd, radius, lam, speed[target])
-    if state == _S_LINE:
+            if along(p, exit_, (bn, be, bd)) >= 0.0:
+                prev, target, state = target, nxt, S_LINE
+        if state == S_FILLET:
+            set_orbit(path, K_ORBIT, cn, ce, cd, radius, lam, speed[target])
+    if state == S_LINE:
         qn, qe, qd = _leg(w, prev, target)
-        _set_line(path, w[prev], qn, qe, qd, speed[target])
+        set_line(path, w[prev], qn, qe, qd, speed[target])
     return target, state
 
 
 @drone_loop(PARALLEL_FROM_LIGHT)
 def _manage_all(
-    position,
-    waypoints,
-    courses,
-    speeds,
-    counts,
-    index,
-    state,
-    dubins,
-    paths,
-    mode,
-    end,
-    radius,
-    hold_radius,
-):
+    position, waypoints, courses, speeds, counts, index, state, dubins, paths, mode, end,
+    radius, hold_radius, all_words,
+):  # fmt: skip
     for i in prange(position.shape[0]):
-        if state[i] >= _S_HOLD:  # final
+        if state[i] >= S_HOLD:  # final
             continue
         if mode == _DUBINS:
-            index[i], state[i] = _step_dubins(
-                position[i],
-                waypoints[i],
-                courses[i],
-                speeds[i],
-                counts[i],
-                index[i],
-                state[i],
-                dubins[i],
-                paths[i],
-                end,
-                radius,
-                hold_radius,
-            )
+            index[i], state[i] = step_dubins(
+                position[i], waypoints[i], courses[i], speeds[i], counts[i], index[i],
+                state[i], dubins[i], paths[i], end, radius, hold_radius, all_words,
+            )  # fmt: skip
         else:
             index[i], state[i] = _step_legs(
-                position[i],
-                waypoints[i],
-                speeds[i],
-                counts[i],
-                index[i],
-                state[i],
-                paths[i],
-                mode,
-                end,
-                radius,
-                hold_radius,
-            )
+                position[i], waypoints[i], speeds[i], counts[i], index[i], state[i], paths[i],
+                mode, end, radius, hold_radius,
+            )  # fmt: skip
 
 
 @drone_loop(PARALLEL_FROM_LIGHT)
-def _begin_all(waypoints, courses, speeds, index, state, dubins, paths, mode, radius):
+def _begin_all(waypoints, courses, speeds, index, state, dubins, paths, mode, radius, all_words):
     """Every drone on its first leg (Dubins: its first path w_0 → w_1)."""
     for i in prange(index.shape[0]):
         w = waypoints[i]
         index[i] = 1
         if mode == _DUBINS:
-            state[i] = _start_pair(w, courses[i], 0, 1, dubins[i], radius)
-            _write_dubins_path(state[i], dubins[i], paths[i], speeds[i, 1])
+            state[i] = start_pair(w, courses[i], 0, 1, dubins[i], radius, all_words)
+            write_dubins_path(state[i], dubins[i], paths[i], speeds[i, 1])
         else:
-            state[i] = _S_LINE
+            state[i] = S_LINE
             qn, qe, qd = _leg(w, 0, 1)
-            _set_line(paths[i], w[0], qn, qe, qd, speeds[i, 1])
+            set_line(paths[i], w[0], qn, qe, qd, speeds[i, 1])
 
 
 # ---------------------------------------------------------------------------------------
@@ -474,6 +336,7 @@ class PathManager:
             self.paths,
             self._mode,
             self.config.radius,
+            self.config.dubins_words == "all",
         )
 
     def update(self, position_ned: np.ndarray) -> np.ndarray:
@@ -494,5 +357,6 @@ class PathManager:
             self._end,
             self.config.radius,
             self.config.hold_radius,
+            self.config.dubins_words == "all",
         )
         return self.paths

@@ -85,16 +85,17 @@ class _StraightEdges:
 class _DubinsEdges:
     """Dubins paths of one radius, checked as polylines with sagitta-padded margins."""
 
-    def __init__(self, city: CityMap, margin: float, radius: float) -> None:
-        self.city, self.margin, self.radius = city, margin, radius
+    def __init__(self, city: CityMap, margin: float, radius: float, words: str) -> None:
+        self.city, self.margin, self.radius, self.words = city, margin, radius, words
 
     def connect(self, start, start_course, ends, end_courses):
         m = len(ends)
         paths = dubins_paths(
-            np.broadcast_to(start, (m, 3)), np.full(m, start_course), ends, end_courses, self.radius
-        )
+            np.broadcast_to(start, (m, 3)), np.full(m, start_course), ends, end_courses,
+            self.radius, self.words,
+        )  # fmt: skip
         points = dubins_points(paths, _POINTS_PER_ARC)
-        largest_arc = np.maximum(paths["start_arc"], paths["end_arc"]).max()
+        largest_arc = np.max([paths[arc] for arc in ("start_arc", "middle_arc", "end_arc")])
         sagitta = self.radius * (1.0 - math.cos(largest_arc / (2 * _POINTS_PER_ARC)))
         clear = self.city.segments_clear(points[:, :-1], points[:, 1:], self.margin + sagitta)
         n_min, n_max, e_min, e_max = self.city.extent
@@ -245,14 +246,16 @@ def plan_dubins_path(
     radius: float,
     config: PlannerConfig,
     rng: np.random.Generator,
+    words: str = "all",
 ) -> PlannedPath:
     """RRT-Dubins from (start, χ_s) to (goal, χ_g) [m, rad] with turn radius ``radius``
-    [m]; the plan's courses make it a waypoint list for the ``dubins`` path manager."""
+    [m], its edges Dubins paths of ``words`` (``all`` or ``csc``); the plan's courses
+    make it a waypoint list for the ``dubins`` path manager."""
     if not (math.isfinite(radius) and radius > 0):
         raise ConfigError(f"radius: the Dubins turn radius must be > 0 m (got {radius})")
     start, goal = np.asarray(start_ned, np.float64), np.asarray(goal_ned, np.float64)
     step = config.segment_length or 3.5 * radius
-    edges = _DubinsEdges(city, config.safety_margin, radius)
+    edges = _DubinsEdges(city, config.safety_margin, radius, words)
     return _rrt(
         city, start, float(start_course), goal, float(goal_course), config, rng, edges, step
     )

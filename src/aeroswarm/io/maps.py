@@ -33,7 +33,8 @@ def _planned(static: dict, group: str) -> np.ndarray | None:
     radius = float(static.get(f"{group}/turn_radius", np.nan))
     if not np.isfinite(radius):
         return points
-    paths = dubins_paths(points[:-1], courses[:-1], points[1:], courses[1:], radius)
+    words = bytes(static.get(f"{group}/dubins_words", b"csc")).decode()  # csc: older runs
+    paths = dubins_paths(points[:-1], courses[:-1], points[1:], courses[1:], radius, words)
     return dubins_points(paths, 24).reshape(-1, 3)
 
 

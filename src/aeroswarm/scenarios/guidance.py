@@ -113,6 +113,7 @@ def _plans(config: ScenarioConfig, city: CityMap, starts: np.ndarray, rng):
                 config.guidance.turn_radius,
                 config.guidance.planning,
                 rng,
+                config.guidance.dubins_words,
             )
         else:
             plan = plan_path(city, start, goal_ned, config.guidance.planning, rng)
@@ -177,7 +178,7 @@ def _manager(
         waypoints,
         PathManagerConfig(
             mode=mode, radius=guidance.turn_radius, end=guidance.end,
-            hold_radius=guidance.hold_radius,
+            hold_radius=guidance.hold_radius, dubins_words=guidance.dubins_words,
         ),
         guidance.speed,
         counts,
@@ -188,6 +189,7 @@ def _manager(
     static[f"{name}/waypoint_courses"] = manager.courses
     static[f"{name}/path_mode"] = np.bytes_(mode)
     static[f"{name}/turn_radius"] = np.array(guidance.turn_radius)
+    static[f"{name}/dubins_words"] = np.bytes_(guidance.dubins_words)
     return manager
 
 
@@ -207,7 +209,10 @@ def _planned_length(manager: PathManager, drone: int = 0) -> float:
     radius = manager.config.radius
     if manager.config.mode == "dubins":
         courses = manager.courses[drone, :count]
-        paths = dubins_paths(points[:-1], courses[:-1], points[1:], courses[1:], radius)
+        paths = dubins_paths(
+            points[:-1], courses[:-1], points[1:], courses[1:], radius,
+            manager.config.dubins_words,
+        )  # fmt: skip
         return float(paths["length"].sum())
     length = _path_length(points)
     if manager.config.mode == "fillets":
