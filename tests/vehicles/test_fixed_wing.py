@@ -1,5 +1,6 @@
 """The fixed-wing 6-DOF model: propeller, trim, linearisation, vectorization, ground."""
 
+import functools
 import math
 
 import numpy as np
@@ -90,10 +91,21 @@ def test_transfer_function_constants(level_trim):
                  "a_v1": 0.2817, "a_v3": 9.81}  # fmt: skip
     for name, value in reference.items():
         assert getattr(k, name) == pytest.approx(value, rel=5e-3), name
-    # The reference's a_φ1 = 22.63 and a_V2 = 8.207 are 1.8 % and 0.9 % off the book's
-    # formulas with these parameters (23.05, 8.14): same order, stated, not hidden.
-    assert k.a_phi1 == pytest.approx(22.63, rel=0.02)
-    assert k.a_v2 == pytest.approx(8.207, rel=0.01)
+    # The reference's a_φ1 = 22.63 is the book's formula with C_np = +0.069 (the companion
+    # code's sign; the preset keeps −0.069, docs/models.md), its a_V2 = 8.207 a forward
+    # difference of the thrust with a throttle step of 0.01: both reproduced here.
+    assert k.a_phi1 == pytest.approx(23.05, abs=0.01)
+    positive = AEROSONDE.model_copy(
+        update={"yaw_moment": AEROSONDE.yaw_moment.model_copy(update={"p": 0.069})}
+    )
+    assert transfer_function_constants(positive, level_trim).a_phi1 == pytest.approx(
+        22.63, abs=0.01
+    )
+    assert k.a_v2 == pytest.approx(8.1375, abs=1e-3)
+    record = aircraft_records(AEROSONDE, 1)[0]
+    thrust = functools.partial(propeller, record, 25.0, air_density=1.2682)
+    forward = (thrust(level_trim.throttle + 0.01)[0] - thrust(level_trim.throttle)[0]) / 0.01
+    assert forward / AEROSONDE.mass == pytest.approx(8.207, abs=2e-3)
 
 
 def test_linear_model_agrees_with_the_transfer_function_constants(level_trim):
