@@ -6,7 +6,10 @@
   course follows a first-order response plus the roll feed-forward of the lateral
   autopilot, χ̇ = (χ_c − χ)/τ_χ + (g/V) tan φ_ff, bounded by the turn rate of the
   largest bank angle, (g/V) tan φ_max (the coordinated-turn model of Beard & McLain 2012, ch. 9);
-  altitude ḣ = (h_c − h)/τ_h, bounded climb rate.
+  altitude ḣ = (h_c − h)/τ_h, bounded climb rate. With a steady ``wind_ne`` the state
+  is the heading ψ, the course over ground χ = ∠(V (cos ψ, sin ψ) + w) is what the
+  follower sees, and the lag acts on χ_c − χ. A command with ``course_loop`` False
+  (the l1 law) holds the course loop, as the aircraft's adapter does.
 """
 
 from __future__ import annotations
@@ -45,24 +48,44 @@ class FixedWing:
         altitude_time_constant: float = 2.0,
         bank_max_deg: float = 45.0,
         climb_max: float = 5.0,
+        wind_ne: tuple[float, float] = (0.0, 0.0),
     ):
         self.position_ned = np.array(position_ned, dtype=np.float64).reshape(-1, 3)
-        self.course = np.broadcast_to(np.asarray(course, np.float64), len(self.position_ned)).copy()
+        self.heading = np.broadcast_to(
+            np.asarray(course, np.float64), len(self.position_ned)
+        ).copy()
+        self.wind_ne = np.asarray(wind_ne, np.float64)
         self.airspeed = airspeed
         self.course_time_constant = course_time_constant
         self.altitude_time_constant = altitude_time_constant
         self.turn_rate_max = GRAVITY / airspeed * math.tan(math.radians(bank_max_deg))
         self.climb_max = climb_max
 
+    @property
+    def ground_velocity(self) -> np.ndarray:
+        """(N, 2) north and east speed over ground [m/s]."""
+        air = self.airspeed * np.column_stack([np.cos(self.heading), np.sin(self.heading)])
+        return air + self.wind_ne
+
+    @property
+    def course(self) -> np.ndarray:
+        """Course over ground χ (N,) [rad], unwrapped next to the heading."""
+        if not self.wind_ne.any():
+            return self.heading
+        velocity = self.ground_velocity
+        track = np.arctan2(velocity[:, 1], velocity[:, 0])
+        return track + 2 * np.pi * np.round((self.heading - track) / (2 * np.pi))
+
     def step(self, command: np.ndarray, dt: float) -> None:
-        rate = (command["course"] - self.course) / self.course_time_constant
+        course = self.course
+        course_c = np.where(command["course_loop"], command["course"], course)
+        rate = (course_c - course) / self.course_time_constant
         rate += GRAVITY / self.airspeed * np.tan(command["roll_feedforward"])
-        self.course += np.clip(rate, -self.turn_rate_max, self.turn_rate_max) * dt
+        self.heading += np.clip(rate, -self.turn_rate_max, self.turn_rate_max) * dt
         altitude = -self.position_ned[:, 2]
         climb = (command["altitude"] - altitude) / self.altitude_time_constant
         climb = np.clip(climb, -self.climb_max, self.climb_max)
-        self.position_ned[:, 0] += self.airspeed * np.cos(self.course) * dt
-        self.position_ned[:, 1] += self.airspeed * np.sin(self.course) * dt
+        self.position_ned[:, :2] += self.ground_velocity * dt
         self.position_ned[:, 2] -= climb * dt
 
 
@@ -72,11 +95,16 @@ def fly(vehicle, paths_of, seconds: float, dt: float = 0.02, parameters=None):
     the cross-track errors (T, N) after each tick."""
     n = len(vehicle.position_ned)
     records = (parameters or PathFollowerParameters()).records(n)
+    records["velocity_time_constant"] = getattr(vehicle, "time_constant", 0.0)
     command = np.zeros(n, COMMAND_DTYPE)
     track, errors = [], []
     for _ in range(round(seconds / dt)):
         paths = paths_of(vehicle.position_ned)
-        follow_paths(paths, vehicle.position_ned, vehicle.course, records, out=command)
+        moving = (
+            vehicle.velocity_ned if isinstance(vehicle, Multirotor) else vehicle.ground_velocity
+        )
+        follow_paths(paths, vehicle.position_ned, vehicle.course, records, out=command,
+                     ground_velocity=moving)  # fmt: skip
         vehicle.step(command, dt)
         track.append(vehicle.position_ned.copy())
         errors.append(command["cross_track_error"].copy())

@@ -143,3 +143,87 @@ def test_a_swarm_gives_the_same_commands_as_single_drones():
         rows = slice(i, i + 1)
         alone = follow_paths(paths[rows], position[rows], course[rows], PARAMETERS.records(1))
         assert alone.tobytes() == together[rows].tobytes()
+
+
+L1 = PathFollowerParameters(law="l1", l1_period=17.0)
+
+
+def _l1_command(paths, position, course, ground_speed):
+    position = np.atleast_2d(np.asarray(position, float))
+    n = len(position)
+    velocity = ground_speed * np.array([[math.cos(course), math.sin(course)]] * n)
+    return follow_paths(paths, position, np.full(n, course), L1.records(n),
+                        ground_velocity=velocity)  # fmt: skip
+
+
+def test_l1_commands_by_hand():
+    """Park, Deyst & How (2004): the point L1 = ζ T V / π ahead on the path, the angle η
+    to it from the course, a = 4ζ² V_g² sin η / L1 and the bank atan(a/g)."""
+    zeta, period, speed = L1.l1_damping, L1.l1_period, 20.0
+    l1 = zeta * period * speed / math.pi
+    paths = _line(1, [0, 0, -100], [1, 0, 0], speed)
+    c = _l1_command(paths, [0, 5, -100], 0.0, 18.0)  # 5 m right of a north line
+    eta = -math.asin(5 / l1)
+    assert not c["course_loop"][0]
+    assert c["roll_feedforward"][0] == pytest.approx(
+        math.atan(4 * zeta**2 * 18.0**2 * math.sin(eta) / l1 / GRAVITY)
+    )
+    assert c["course"][0] == pytest.approx(0.0)  # no velocity lag (τ = 0): the course
+    assert c["cross_track_error"][0] == pytest.approx(5.0)
+    # Farther off than L1: straight at the line (η = −90°), full bank.
+    c = _l1_command(paths, [0, 2 * l1, -100], 0.0, 18.0)
+    assert c["roll_feedforward"][0] == pytest.approx(
+        math.atan(-4 * zeta**2 * 18.0**2 / l1 / GRAVITY)
+    )
+    # On an orbit along its tangent: exactly the turn's bank at the ground speed.
+    rho = 150.0
+    orbit = _orbit(1, [0, 0, -100], rho, 1.0, speed)
+    c = _l1_command(orbit, [0, -rho, -100], 0.0, 23.0)  # west of the centre, flying north
+    assert c["roll_feedforward"][0] == pytest.approx(math.atan(23.0**2 / (rho * GRAVITY)), rel=1e-4)
+    # A multirotor whose velocity lags by τ = 0.4 s leads it by atan(τ V / ρ).
+    records = L1.records(1)
+    records["velocity_time_constant"] = 0.4
+    c = follow_paths(orbit, np.array([[0, -rho, -100.0]]), np.zeros(1), records,
+                     ground_velocity=np.array([[speed, 0.0]]))  # fmt: skip
+    assert c["course"][0] == pytest.approx(math.atan(0.4 * speed / rho), rel=1e-4)
+    # The book's law keeps its course loop.
+    assert _command(paths, [0, 5, -100])["course_loop"][0]
+
+
+def _radial_error(track, centre, radius):
+    return np.linalg.norm(track[..., :2] - centre[:2], axis=-1) - radius
+
+
+@pytest.mark.parametrize("wind", [(0.0, 0.0), (0.0, 6.0)])
+def test_l1_holds_an_orbit_in_wind_far_closer_than_the_book(wind):
+    """A 25 m/s aircraft on a 150 m orbit, in still air and in a 6 m/s wind: the book's
+    still-air bank feed-forward leaves the radius error its course loop must work off;
+    the L1 law banks for the ground speed it sees."""
+    centre, rho = np.array([0.0, 0.0, -100.0]), 150.0
+    orbit = _orbit(1, centre, rho, 1.0, 25.0)
+    errors = {}
+    for law, parameters in (("book", PARAMETERS), ("l1", L1)):
+        vehicle = FixedWing([[0, -rho, -100]], 0.0, airspeed=25.0, wind_ne=wind)
+        track, _ = fly(vehicle, lambda _: orbit, 200.0, parameters=parameters)
+        errors[law] = np.abs(_radial_error(track[-5000:, 0], centre, rho)).mean()
+    assert errors["l1"] <= 0.5 * errors["book"] or errors["l1"] < 0.5
+    assert errors["l1"] < 2.0
+
+
+def test_l1_captures_a_line_without_overshoot():
+    paths = _line(1, [0, 0, -100], [1, 0, 0], 25.0)
+    vehicle = FixedWing([[0, 100, -100]], 0.0, airspeed=25.0)
+    _, errors = fly(vehicle, lambda _: paths, 120.0, parameters=L1)
+    assert errors[:, 0].min() > -5.0  # overshoot under 5 % of the 100 m offset
+    assert np.abs(errors[-500:, 0]).max() < 0.1
+
+
+def test_l1_multirotor_flies_the_orbit_radius():
+    centre, rho = np.array([0.0, 0.0, -20.0]), 5.0
+    orbit = _orbit(1, centre, rho, -1.0, 5.0)
+    multirotor = PathFollowerParameters(law="l1", l1_period=2.0)
+    errors = {}
+    for law, parameters in (("book", PARAMETERS), ("l1", multirotor)):
+        track, _ = fly(Multirotor([[0, -rho, -20]]), lambda _: orbit, 60.0, parameters=parameters)
+        errors[law] = np.abs(_radial_error(track[-1500:, 0], centre, rho)).mean()
+    assert errors["l1"] < 0.5 * errors["book"]

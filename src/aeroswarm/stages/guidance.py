@@ -43,6 +43,7 @@ class Route:
         self.paths = paths if paths is not None else manager.paths
         self.adapter = vehicle_kind(group.kind).adapter
         self.follower = guidance.follower.records(group.n)
+        self.follower["velocity_time_constant"] = group.velocity_response_time
         self.output = np.zeros(group.n, COMMAND_DTYPE)
         self.cross_track_error = np.zeros(group.n)
         self.reached_time = np.full(group.n, np.nan)
@@ -56,7 +57,7 @@ class Route:
         if self.manager is not None:
             self.manager.update(position)
         follow_paths(self.paths, position, group.course, self.follower, out=output,
-                     gravity=gravity)  # fmt: skip
+                     gravity=gravity, ground_velocity=group.velocity_ned)  # fmt: skip
         self.adapter.fly_path(group, output, self.paths["speed"])
         self.cross_track_error[:] = output["cross_track_error"]
         if self.manager is None:

@@ -35,7 +35,8 @@ class AircraftAdapter:
 
     def fly_path(self, group: VehicleGroup, guidance: np.ndarray, speed: np.ndarray) -> None:
         command = group.command
-        command.course[:] = guidance["course"]
+        # The l1 law banks through the feed-forward alone: the course loop holds.
+        command.course[:] = np.where(guidance["course_loop"], guidance["course"], group.course)
         command.altitude[:] = guidance["altitude"]
         command.airspeed[:] = speed
         command.roll_feedforward[:] = guidance["roll_feedforward"]
