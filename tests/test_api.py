@@ -9,7 +9,11 @@ import pytest
 
 from aeroswarm import Drone, Simulation, Swarm
 
-EXAMPLES = sorted((Path(__file__).parents[1] / "examples").glob("*.py"))
+EXAMPLES = sorted(
+    path
+    for path in (Path(__file__).parents[1] / "examples").glob("*.py")
+    if path.name != "train_hover.py"  # minutes of training: tests/envs runs it with a tiny budget
+)
 
 
 def test_drone_views_are_live_rows_of_the_arrays():

@@ -21,6 +21,7 @@ def test_bench_json_has_every_case(tmp_path):
     assert {"case", "n", "drone_steps_per_s", "real_time_factor", "peak_rss_mb"} <= set(rows[0])
     assert [row["n"] for row in rows[:3]] == [1, 100, 1000]
     assert any(row["case"].startswith("fixed-wing") for row in rows)
+    assert [row["n"] for row in rows if row["case"].startswith("RL:")] == [1, 64, 1024, 16384]
     engine = [row for row in rows if not row["case"].startswith("command:")]
     commands = [row for row in rows if row["case"].startswith("command:")]
     assert all(row["real_time_factor"] > 0 and row["drone_steps_per_s"] > 0 for row in engine)

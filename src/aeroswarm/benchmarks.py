@@ -17,8 +17,10 @@ import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from importlib.util import find_spec
 from pathlib import Path
 
+ENV_COUNTS = (1, 64, 1024, 16384)  # the RL rows' vector env sizes
 FAST_FLOCK_RATES = {"physics_hz": 20.0, "swarm_hz": 20.0, "metrics_hz": 1.0}
 
 
@@ -109,6 +111,31 @@ def _time_command(
                 disk = _folder_mb(out) if out.exists() else math.nan
     wall = statistics.median(walls)
     return BenchResult(case, n, math.nan, sim_seconds / wall, wall, max(memory), disk)
+
+
+def _time_env(n: int, env_steps: int) -> BenchResult:
+    """Env-steps/s of ``aeroswarm/ReachPosition-v0`` as a native vector env of ``n`` envs at
+    control_hz = 500 (one env step = one physics step, as crazyflow's DroneReachPos-v0),
+    attitude actions, the autoresets included."""
+    import gymnasium as gym
+    import numpy as np
+
+    import aeroswarm.envs  # noqa: F401 (registers the ids)
+
+    env = gym.make_vec("aeroswarm/ReachPosition-v0", num_envs=n, control_hz=500.0,
+                       vectorization_mode="vector_entry_point")  # fmt: skip
+    env.reset(seed=0)
+    actions = np.zeros((n, 4), dtype=np.float32)
+    walls = []
+    for _ in range(4):  # the first run compiles / warms up
+        started = time.perf_counter()
+        for _ in range(env_steps):
+            env.step(actions)
+        walls.append(time.perf_counter() - started)
+    wall = statistics.median(walls[1:])
+    seconds = env_steps / 500.0
+    return BenchResult("RL: ReachPosition vector env, env-steps/s", n, n * env_steps / wall,
+                       seconds / wall, wall)  # fmt: skip
 
 
 def run_benchmarks(
@@ -212,6 +239,8 @@ def run_benchmarks(
             runs=1,
         ),
     ]
+    if find_spec("gymnasium") is not None:  # the rl extra
+        cases += [lambda n=n: _time_env(n, max(5, int(scale * 1e5 / n))) for n in ENV_COUNTS]
     results = []
     for case in cases:
         results.append(case())

@@ -23,6 +23,7 @@ from gymnasium.vector.utils import batch_space
 from aeroswarm.core.clock import Clock
 from aeroswarm.core.records import records_of
 from aeroswarm.core.status import Status
+from aeroswarm.envs.kernels import evaluate, evaluation_buffers
 from aeroswarm.envs.options import (
     observation_options,
     quadcopter_group,
@@ -57,7 +58,8 @@ class QuadcopterVectorEnv(VectorEnv):
         "render_modes": [],
         "autoreset_mode": AutoresetMode.SAME_STEP,
     }
-    task_size = 3  # the first observation entries: the task's error vector
+    task = 0.0  # the target is a position (1.0: a velocity)
+    reward_rate = 2.0  # k of the reward exp(−k ‖e‖) − 0.01 ‖ω‖, 1/m (s/m for a velocity)
     default_episode_s = 5.0
     default_bound = 5.0
 
@@ -102,7 +104,13 @@ class QuadcopterVectorEnv(VectorEnv):
         self._steady_wind = np.zeros((n, 3))
         self._wind: Wind | None = None
         self._step = 0
-        size = self.task_size + 10 + (4 if self.observe.rotor_speeds else 0)
+        size = 13 + (4 if self.observe.rotor_speeds else 0)
+        self._settings = np.array([
+            self.task, self.reward_rate, SPIN_WEIGHT, CRASH_PENALTY, self.bound**2,
+            self.max_episode_s, float(self.observe.frame == "body"),
+            float(self.observe.rotor_speeds),
+        ])  # fmt: skip
+        self._buffers = evaluation_buffers(n, size)
         self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (size,), np.float32)
         actions = 3 if action == "velocity" else 4
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (actions,), np.float32)
@@ -112,17 +120,9 @@ class QuadcopterVectorEnv(VectorEnv):
     # -- the task (overridden by each task) -------------------------------------------
 
     def _draw_task(self, rows: np.ndarray) -> None:
-        """Draw ``target[rows]`` (a position for this base: the origin itself)."""
+        """Draw ``target[rows]`` (a position for this base: the origin itself). The
+        observation starts with the task error target − p [m] (or v* − v [m/s])."""
         self.target[rows] = self.origin[rows]
-
-    def _task_error(self) -> np.ndarray:
-        """(N, 3): the position error target − p (NED) [m]."""
-        return self.target - self.group.state.position_ned
-
-    def _reward(self, error: np.ndarray) -> np.ndarray:
-        """r = exp(−2 ‖e‖) − 0.01 ‖ω‖ (e the task error [m], ω the body rates [rad/s])."""
-        spin = np.linalg.norm(self.group.state.angular_velocity_body, axis=1)
-        return np.exp(-2.0 * np.linalg.norm(error, axis=1)) - SPIN_WEIGHT * spin
 
     # -- Gymnasium API ----------------------------------------------------------------
 
@@ -135,7 +135,7 @@ class QuadcopterVectorEnv(VectorEnv):
         if self.wind_config is not None:
             self._wind = Wind(self.wind_config, self.num_envs, self.np_random)
         self._reset_rows(np.arange(self.num_envs))
-        return self._observe(self._task_error()), {}
+        return self._evaluate()[0].copy(), {}
 
     def step(
         self, actions: np.ndarray
@@ -147,23 +147,15 @@ class QuadcopterVectorEnv(VectorEnv):
         group.advance(self._step, steps, self.clock.dt)
         self._step += steps
         self.elapsed += steps * self.clock.dt
-        error = self._task_error()
-        reward = self._reward(error)
-        failed = group.status.code != int(Status.FLYING)
-        away = group.state.position_ned - self.origin
-        failed |= np.einsum("ij,ij->i", away, away) > self.bound**2
-        failed |= self._flipped()
-        reward[failed] = -CRASH_PENALTY
-        truncated = ~failed & (self.elapsed >= self.max_episode_s - 1e-9)
-        observation = self._observe(error)
+        observation, reward, failed, truncated = (a.copy() for a in self._evaluate())
         info: dict[str, Any] = {}
         done = failed | truncated
         if done.any():
             rows = np.flatnonzero(done)
             info = {"final_obs": observation.copy(), "_final_obs": done}
             self._reset_rows(rows)
-            observation[rows] = self._observe(self._task_error())[rows]
-        return observation, reward.astype(np.float32), failed, truncated, info
+            observation[rows] = self._evaluate()[0][rows]
+        return observation, reward, failed, truncated, info
 
     # -- the pieces -------------------------------------------------------------------
 
@@ -196,22 +188,17 @@ class QuadcopterVectorEnv(VectorEnv):
         elif self.ranges.get("wind"):
             wind[:] = self._steady_wind
 
-    def _flipped(self) -> np.ndarray:
-        """(N,) bool: the body z axis points up (R₂₂ < 0: tilted beyond 90°)."""
-        q = self.group.state.quaternion
-        return 1.0 - 2.0 * (q[:, 1] ** 2 + q[:, 2] ** 2) < 0.0
-
-    def _observe(self, error: np.ndarray) -> np.ndarray:
-        """(N, size) float32: error (3), v (3) [m/s], q (4), ω (3) [rad/s], [Ω/Ω_max (4)]."""
-        state = self.group.state
-        velocity = state.velocity_ned
-        if self.observe.frame == "body":
-            error = _to_body(state.quaternion, error)
-            velocity = _to_body(state.quaternion, velocity)
-        parts = [error, velocity, state.quaternion, state.angular_velocity_body]
-        if self.observe.rotor_speeds:
-            parts.append(state.rotor_speed / self.group.physics["rotor_max_speed"][:, None])
-        return np.concatenate(parts, axis=1, dtype=np.float32)
+    def _evaluate(self) -> tuple[np.ndarray, ...]:
+        """Observations, rewards, failures and truncations of every env now (buffers
+        reused between calls: :func:`~aeroswarm.envs.kernels.evaluate`)."""
+        state, group = self.group.state, self.group
+        evaluate(
+            self.num_envs, state.position_ned, state.velocity_ned, state.quaternion,
+            state.angular_velocity_body, state.rotor_speed, group.physics["rotor_max_speed"],
+            group.status.code, self.origin, self.target, self.elapsed, self._settings,
+            *self._buffers,
+        )  # fmt: skip
+        return self._buffers
 
     def _reset_rows(self, rows: np.ndarray) -> None:
         """Put the drones ``rows`` at rest near their origins, level, rotors at hover."""
@@ -246,17 +233,6 @@ def _zero_rows(records: np.ndarray, rows: np.ndarray) -> None:
     records[rows] = np.zeros((), records.dtype)
 
 
-def _to_body(quaternion: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    """NED vectors (N, 3) in the body frame: Rᵀ v, R the rotation body → NED of q."""
-    w, x, y, z = quaternion.T
-    vn, ve, vd = vectors.T
-    return np.column_stack([
-        (1 - 2 * (y * y + z * z)) * vn + 2 * (x * y + w * z) * ve + 2 * (x * z - w * y) * vd,
-        2 * (x * y - w * z) * vn + (1 - 2 * (x * x + z * z)) * ve + 2 * (y * z + w * x) * vd,
-        2 * (x * z + w * y) * vn + 2 * (y * z - w * x) * ve + (1 - 2 * (x * x + y * y)) * vd,
-    ])  # fmt: skip
-
-
 class HoverVectorEnv(QuadcopterVectorEnv):
     """Hover: hold the origin (3 m up) from a random start within ± ``start_radius``."""
 
@@ -280,6 +256,8 @@ class VelocityTrackingVectorEnv(QuadcopterVectorEnv):
 
     default_episode_s = 5.0
     default_bound = 30.0
+    task = 1.0
+    reward_rate = 1.0
 
     def __init__(self, num_envs: int = 1, *, speed: float = 2.0, **kwargs: Any) -> None:
         self.speed = float(speed)
@@ -289,12 +267,3 @@ class VelocityTrackingVectorEnv(QuadcopterVectorEnv):
         s = self.speed
         self.target[rows] = self.np_random.uniform(-s, s, (rows.size, 3))
         self.target[rows, 2] *= 0.5  # gentler climbs and descents
-
-    def _task_error(self) -> np.ndarray:
-        """(N, 3): the velocity error v* − v (NED) [m/s]."""
-        return self.target - self.group.state.velocity_ned
-
-    def _reward(self, error: np.ndarray) -> np.ndarray:
-        """r = exp(−‖e_v‖) − 0.01 ‖ω‖ (e_v [m/s])."""
-        spin = np.linalg.norm(self.group.state.angular_velocity_body, axis=1)
-        return np.exp(-np.linalg.norm(error, axis=1)) - SPIN_WEIGHT * spin
