@@ -15,6 +15,7 @@ from gymnasium.vector.utils import batch_space
 from aeroswarm.control.autopilots import flown_group
 from aeroswarm.core.clock import Clock
 from aeroswarm.core.status import Status
+from aeroswarm.envs.single import same_step_reset
 
 ALTITUDE = 100.0  # m, the start altitude and the waypoints' mean
 REACHED = 20.0  # m, a waypoint is reached closer than this
@@ -101,13 +102,7 @@ class FixedWingWaypointVectorEnv(VectorEnv):
         terminated = reached | failed
         truncated = ~terminated & (self.elapsed >= self.max_episode_s - 1e-9)
         observation = self._observe()
-        info: dict[str, Any] = {}
-        done = terminated | truncated
-        if done.any():
-            rows = np.flatnonzero(done)
-            info = {"final_obs": observation.copy(), "_final_obs": done}
-            self._reset_rows(rows)
-            observation[rows] = self._observe()[rows]
+        info = same_step_reset(observation, terminated | truncated, self._reset_rows, self._observe)
         return observation, reward.astype(np.float32), terminated, truncated, info
 
     def _observe(self) -> np.ndarray:

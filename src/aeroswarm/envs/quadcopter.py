@@ -32,6 +32,7 @@ from aeroswarm.envs.options import (
     randomize_physics,
     wind_config,
 )
+from aeroswarm.envs.single import same_step_reset
 from aeroswarm.vehicles.rotation import quaternions_from_euler
 from aeroswarm.world.wind import Wind
 
@@ -148,13 +149,9 @@ class QuadcopterVectorEnv(VectorEnv):
         self._step += steps
         self.elapsed += steps * self.clock.dt
         observation, reward, failed, truncated = (a.copy() for a in self._evaluate())
-        info: dict[str, Any] = {}
-        done = failed | truncated
-        if done.any():
-            rows = np.flatnonzero(done)
-            info = {"final_obs": observation.copy(), "_final_obs": done}
-            self._reset_rows(rows)
-            observation[rows] = self._evaluate()[0][rows]
+        info = same_step_reset(
+            observation, failed | truncated, self._reset_rows, lambda: self._evaluate()[0]
+        )
         return observation, reward, failed, truncated, info
 
     # -- the pieces -------------------------------------------------------------------

@@ -1,7 +1,9 @@
-"""One environment of a vector environment: what ``gymnasium.make(id)`` returns."""
+"""One environment of a vector environment (what ``gymnasium.make(id)`` returns), and the
+vector environments' same-step autoreset."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -40,3 +42,19 @@ class SingleEnv(gym.Env):
         if "final_obs" in info:
             observation = info["final_obs"]
         return observation[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), {}
+
+
+def same_step_reset(
+    observation: np.ndarray, done: np.ndarray, reset_rows: Callable[[np.ndarray], None],
+    observe: Callable[[], np.ndarray],
+) -> dict[str, Any]:  # fmt: skip
+    """Reset the envs where ``done`` (N,) in place (Gymnasium's ``SAME_STEP`` autoreset):
+    ``reset_rows(rows)``, then their rows of ``observation`` become ``observe()``'s. The
+    info: ``final_obs`` (N, …), the observations before, where ``_final_obs`` is True."""
+    if not done.any():
+        return {}
+    rows = np.flatnonzero(done)
+    info = {"final_obs": observation.copy(), "_final_obs": done}
+    reset_rows(rows)
+    observation[rows] = observe()[rows]
+    return info
