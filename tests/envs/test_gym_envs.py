@@ -82,3 +82,37 @@ def test_body_frame_and_rotor_speed_observations():
     env = gym.make("aeroswarm/Hover-v0", observation={"frame": "body", "rotor_speeds": True})
     observation, _ = env.reset(seed=0)
     assert observation.shape == (17,) and 0.5 < observation[-1] < 0.7  # hover Ω/Ω_max
+
+
+def test_a_proportional_policy_holds_the_hover_target_and_beats_random():
+    env = gym.make_vec("aeroswarm/Hover-v0", num_envs=32, vectorization_mode="vector_entry_point",
+                       action="velocity")  # fmt: skip
+    returns = {}
+    for policy in ("proportional", "random"):
+        observation, _ = env.reset(seed=2)
+        rng, total = np.random.default_rng(0), 0.0
+        for _ in range(400):  # 4 s of the 5 s episode
+            if policy == "random":
+                action = rng.uniform(-1, 1, (32, 3))
+            else:  # v = 1.5 e, in units of the speed limits (10 and 5 m/s: swarmlab's)
+                action = np.clip(1.5 * observation[:, :3] / [10.0, 10.0, 5.0], -1, 1)
+            observation, reward, *_ = env.step(action.astype(np.float32))
+            total += reward.mean()
+        returns[policy] = total
+        if policy == "proportional":
+            assert np.linalg.norm(observation[:, :3], axis=1).max() < 0.1
+    assert returns["proportional"] > 2 * returns["random"]
+
+
+def test_record_path_writes_a_run_folder_that_replay_opens(tmp_path):
+    from aeroswarm.gui.replay import load_run
+
+    env = gym.make_vec("aeroswarm/Hover-v0", num_envs=20, vectorization_mode="vector_entry_point",
+                       record_path=tmp_path / "episode", max_episode_s=0.5)  # fmt: skip
+    env.reset(seed=0)
+    for _ in range(100):  # 1 s: two episodes
+        env.step(np.zeros((20, 4), dtype=np.float32))
+    env.close()
+    recording = load_run(tmp_path / "episode")
+    positions = next(iter(recording.groups.values()))["position_ned"]
+    assert positions.shape == (51, 16, 3) and recording.time[-1] == pytest.approx(1.0)

@@ -32,6 +32,7 @@ from aeroswarm.envs.options import (
     randomize_physics,
     wind_config,
 )
+from aeroswarm.envs.recording import RECORD_HZ, EpisodeRecorder
 from aeroswarm.envs.single import same_step_reset
 from aeroswarm.vehicles.rotation import quaternions_from_euler
 from aeroswarm.world.wind import Wind
@@ -52,7 +53,9 @@ class QuadcopterVectorEnv(VectorEnv):
     :data:`~aeroswarm.envs.options.RANDOMIZED`; ``max_episode_s``: the truncation time
     [s]; ``observation``: :class:`~aeroswarm.envs.options.ObservationOptions` keys;
     ``start_radius``: the start's offset range [m] per axis; ``bound``: an env whose
-    drone gets farther than this [m] from its origin terminates.
+    drone gets farther than this [m] from its origin terminates; ``record_path``: a
+    folder to record the first 16 envs' episodes to (``aeroswarm replay`` opens it;
+    :class:`~aeroswarm.envs.recording.EpisodeRecorder`), written when the env is closed.
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -78,6 +81,7 @@ class QuadcopterVectorEnv(VectorEnv):
         observation: dict[str, Any] | None = None,
         start_radius: float = 1.0,
         bound: float | None = None,
+        record_path: str | None = None,
         render_mode: str | None = None,
     ) -> None:
         if num_envs < 1:
@@ -112,6 +116,11 @@ class QuadcopterVectorEnv(VectorEnv):
             float(self.observe.rotor_speeds),
         ])  # fmt: skip
         self._buffers = evaluation_buffers(n, size)
+        self.recorder = None
+        if record_path is not None:
+            self.recorder = EpisodeRecorder(
+                record_path, self.group, physics_hz, min(RECORD_HZ, control_hz)
+            )
         self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (size,), np.float32)
         actions = 3 if action == "velocity" else 4
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (actions,), np.float32)
@@ -148,11 +157,18 @@ class QuadcopterVectorEnv(VectorEnv):
         group.advance(self._step, steps, self.clock.dt)
         self._step += steps
         self.elapsed += steps * self.clock.dt
+        if self.recorder is not None:
+            self.recorder.advanced(steps)
         observation, reward, failed, truncated = (a.copy() for a in self._evaluate())
         info = same_step_reset(
             observation, failed | truncated, self._reset_rows, lambda: self._evaluate()[0]
         )
         return observation, reward, failed, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Close the recording (``record_path``), if any."""
+        if self.recorder is not None:
+            self.recorder.close()
 
     # -- the pieces -------------------------------------------------------------------
 

@@ -43,6 +43,9 @@ class SingleEnv(gym.Env):
             observation = info["final_obs"]
         return observation[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), {}
 
+    def close(self) -> None:
+        self.vector.close()
+
 
 def same_step_reset(
     observation: np.ndarray, done: np.ndarray, reset_rows: Callable[[np.ndarray], None],
