@@ -1,4 +1,5 @@
-"""The successive-loop-closure autopilot: the book's chapter-6 steps, stated as numbers.
+"""The successive-loop-closure autopilot (``fixed_wing_autopilot.longitudinal: slc``):
+the book's chapter-6 steps, stated as numbers (total energy control: test_tecs.py).
 
 Altitude 100 → 120 m: within 2 % after 30 s, overshoot ≤ 10 %; airspeed 25 → 28 m/s:
 within 2 % after 15 s; course 180° → 225°: within 2° after 20 s, overshoot ≤ 10 %;
@@ -15,11 +16,13 @@ from aeroswarm import Simulation
 from aeroswarm.control.step_response import step_responses
 from aeroswarm.vehicles.fixed_wing.fast import FixedWingFastParameters
 
+SLC = {"fixed_wing_autopilot": {"longitudinal": "slc"}}
+
 
 def _step(axis: str, value: float, seconds: float):
     sim = Simulation.from_scenario(
         "controller", vehicle="fixed-wing", duration=seconds,
-        command={axis: {"high": value, "low": value, "half_period": 1000.0}},
+        command={axis: {"high": value, "low": value, "half_period": 1000.0}}, **SLC,
     )  # fmt: skip
     sim.run()
     recording = sim.recording
@@ -58,7 +61,7 @@ def test_course_step():
 def test_the_chapter_6_scenario_reports_airspeed_altitude_and_course():
     from aeroswarm.scenarios import controller
 
-    sim = Simulation.from_scenario("controller", vehicle="fixed-wing")
+    sim = Simulation.from_scenario("controller", vehicle="fixed-wing", **SLC)
     sim.run()
     tracking = controller.summarize(sim, sim.config, sim.recording)["tracking"]
     assert set(tracking) == {"airspeed", "altitude", "course"}
@@ -70,7 +73,7 @@ def test_the_chapter_6_scenario_reports_airspeed_altitude_and_course():
 @pytest.mark.slow
 def test_fast_model_follows_the_6dof_track_on_the_chapter_6_commands():
     def fly(fidelity):
-        sim = Simulation.from_scenario("controller", vehicle="fixed-wing", fidelity=fidelity)
+        sim = Simulation.from_scenario("controller", vehicle="fixed-wing", fidelity=fidelity, **SLC)
         sim.run()
         return sim.recording.group()
 

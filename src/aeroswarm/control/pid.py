@@ -83,6 +83,17 @@ def clip(value: float, limit: float) -> float:
 
 
 @kernel(inline="always")
+def saturate(value: float, low: float, high: float):
+    """``value`` clipped to [``low``, ``high``], and the side it saturates on (+1 high,
+    −1 low, 0 free), which :func:`integrate_with_antiwindup` takes."""
+    if value > high:
+        return high, 1.0
+    if value < low:
+        return low, -1.0
+    return value, 0.0
+
+
+@kernel(inline="always")
 def sign(value: float) -> float:
     """+1, −1 or 0: the sign of ``value``."""
     return 1.0 if value > 0.0 else (-1.0 if value < 0.0 else 0.0)

@@ -28,7 +28,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from aeroswarm.control.pid import integrate_with_antiwindup
+from aeroswarm.control.fixed_wing.tecs import tecs
+from aeroswarm.control.pid import integrate_with_antiwindup, saturate
 from aeroswarm.core.kernel import kernel
 from aeroswarm.core.records import record_views
 from aeroswarm.vehicles.fixed_wing.dynamics import (
@@ -87,6 +88,17 @@ FIXED_WING_GAINS_DTYPE = np.dtype(
         ("altitude_zone", np.float64),  # m, half-width of the hold zone
         ("takeoff_altitude", np.float64),  # m
         ("takeoff_pitch", np.float64),  # rad
+        ("tecs", np.float64),  # 1: total energy control of altitude and airspeed, 0: the book's
+        ("tecs_gravity", np.float64),  # m/s²
+        ("tecs_altitude_gain", np.float64),  # 1/s, ḣ_c per metre
+        ("tecs_airspeed_gain", np.float64),  # 1/s, V̇_c per m/s
+        ("tecs_climb_max", np.float64),  # m/s
+        ("tecs_acceleration_max", np.float64),  # m/s²
+        ("tecs_throttle_per_energy", np.float64),  # g/a_V2, throttle per unit Ė
+        ("tecs_throttle_p", np.float64),  # -
+        ("tecs_throttle_i", np.float64),  # 1/s
+        ("tecs_pitch_p", np.float64),  # rad
+        ("tecs_pitch_i", np.float64),  # rad/s
     ]
 )
 
@@ -97,8 +109,9 @@ SETPOINT_DTYPE = np.dtype(
 STATE_DTYPE = np.dtype(
     [(name, np.float64) for name in (
         "course_integral", "altitude_integral", "airspeed_integral", "airspeed_pitch_integral",
-        "washout", "throttle",
-    )],
+        "washout", "throttle", "energy_integral", "balance_integral", "airspeed_rate",
+        "previous_airspeed",
+    )] + [("tecs_started", np.bool_)],
     align=True,
 )  # fmt: skip
 
@@ -124,6 +137,11 @@ class FixedWingAutopilotState(NamedTuple):
     airspeed_pitch_integral: np.ndarray  # (N,) m (pitch loop)
     washout: np.ndarray  # (N,) rad, low-passed yaw rate of the yaw damper
     throttle: np.ndarray  # (N,) outer-loop throttle command
+    energy_integral: np.ndarray  # (N,) s, TECS: ∫ of the total energy rate error
+    balance_integral: np.ndarray  # (N,) s, TECS: ∫ of the balance rate error
+    airspeed_rate: np.ndarray  # (N,) m/s², TECS: V̇, filtered
+    previous_airspeed: np.ndarray  # (N,) m/s
+    tecs_started: np.ndarray  # (N,) bool
 
     @classmethod
     def create(cls, n: int) -> FixedWingAutopilotState:
@@ -134,16 +152,6 @@ class FixedWingAutopilotState(NamedTuple):
 def _wrap(angle: float) -> float:
     """Angle wrapped to [−π, π)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
-@kernel(inline="always")
-def _saturate(value: float, low: float, high: float):
-    """Clipped value and the saturation sign (+1 high, −1 low, 0 free)."""
-    if value > high:
-        return high, 1.0
-    if value < low:
-        return low, -1.0
-    return value, 0.0
 
 
 @kernel(inline="always")
@@ -158,7 +166,7 @@ def outer_loop(x, mode, command, gain, state, setpoint, airspeed, dt) -> None:
     error = _wrap(command.course - course)
     raw = gain.course_p * error + gain.course_i * state.course_integral
     raw += command.roll_feedforward
-    roll_c, saturation = _saturate(raw, -gain.bank_max, gain.bank_max)
+    roll_c, saturation = saturate(raw, -gain.bank_max, gain.bank_max)
     state.course_integral = integrate_with_antiwindup(
         state.course_integral, error, dt, saturation,
         gain.bank_max / max(gain.course_i, 1e-9),
@@ -184,10 +192,12 @@ def outer_loop(x, mode, command, gain, state, setpoint, airspeed, dt) -> None:
     pitch_max = gain.pitch_max
     if new_zone == _TAKEOFF:
         pitch_c, throttle = gain.takeoff_pitch, 1.0
+    elif gain.tecs > 0.0:
+        pitch_c, throttle = tecs(x, altitude, airspeed, command, gain, state, dt)
     elif new_zone == _HOLD:
         error_h = target - altitude
         raw = gain.altitude_p * error_h + gain.altitude_i * state.altitude_integral
-        pitch_c, saturation = _saturate(raw, -pitch_max, pitch_max)
+        pitch_c, saturation = saturate(raw, -pitch_max, pitch_max)
         state.altitude_integral = integrate_with_antiwindup(
             state.altitude_integral, error_h, dt, saturation,
             pitch_max / max(gain.altitude_i, 1e-9),
@@ -197,7 +207,7 @@ def outer_loop(x, mode, command, gain, state, setpoint, airspeed, dt) -> None:
             + gain.airspeed_throttle_p * airspeed_error
             + gain.airspeed_throttle_i * state.airspeed_integral
         )
-        throttle, saturation = _saturate(raw, 0.0, 1.0)
+        throttle, saturation = saturate(raw, 0.0, 1.0)
         state.airspeed_integral = integrate_with_antiwindup(
             state.airspeed_integral, airspeed_error, dt, saturation,
             1.0 / max(gain.airspeed_throttle_i, 1e-9),
@@ -207,7 +217,7 @@ def outer_loop(x, mode, command, gain, state, setpoint, airspeed, dt) -> None:
             gain.airspeed_pitch_p * airspeed_error
             + gain.airspeed_pitch_i * state.airspeed_pitch_integral
         )
-        pitch_c, saturation = _saturate(raw, -pitch_max, pitch_max)
+        pitch_c, saturation = saturate(raw, -pitch_max, pitch_max)
         # The pitch gains are negative: the output saturates high for a negative error.
         state.airspeed_pitch_integral = integrate_with_antiwindup(
             state.airspeed_pitch_integral, airspeed_error, dt, -saturation,

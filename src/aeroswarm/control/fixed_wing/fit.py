@@ -54,9 +54,11 @@ def fit_fast_model(
     parameters: FixedWingParameters | None = None,
     design: FixedWingAutopilotDesign | None = None,
 ) -> FixedWingFastParameters:
-    """Guidance-model coefficients that best reproduce the 6-DOF aircraft's steps."""
+    """Guidance-model coefficients that best reproduce the 6-DOF aircraft's steps, flown
+    by the book's successive loop closure (the guidance model of its chapter 9 stands
+    for that autopilot) unless ``design`` says otherwise."""
     parameters = parameters or FixedWingParameters()
-    design = design or FixedWingAutopilotDesign()
+    design = design or FixedWingAutopilotDesign(longitudinal="slc")
     sections = {"fixed_wing": parameters, "fixed_wing_autopilot": design}
     controller = FixedWingController(GroupSetup("fit", 1, "course", sections), COURSE)
     aircraft = FixedWingGroup("fit", 1, parameters, controller)

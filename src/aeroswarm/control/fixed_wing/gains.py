@@ -18,8 +18,10 @@ airspeed-from-pitch loop at 0.5 rad/s.
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
+from pydantic import Field
 
 from aeroswarm.config.base import StrictModel, quantity
 from aeroswarm.control.fixed_wing.autopilot import FIXED_WING_GAINS_DTYPE
@@ -59,6 +61,27 @@ class FixedWingAutopilotDesign(StrictModel):
     )
     takeoff_altitude: float = quantity(5.0, "m", "below it: take-off zone", ge=0)
     takeoff_pitch_deg: float = quantity(15.0, "deg", "pitch command during take-off", ge=0)
+    longitudinal: Literal["slc", "tecs"] = Field(
+        "tecs", description="altitude and airspeed: tecs (total energy control) | slc (the "
+        "book's loops and altitude state machine)",
+    )  # fmt: skip
+    tecs_altitude_time_constant: float = quantity(
+        2.5, "s", "tecs: time constant of the climb-rate command ḣ_c = Δh/τ", gt=0
+    )
+    tecs_airspeed_time_constant: float = quantity(
+        1.0, "s", "tecs: time constant of the acceleration command V̇_c = ΔV/τ", gt=0
+    )
+    tecs_climb_rate_max: float = quantity(5.0, "m/s", "tecs: largest climb or sink rate", gt=0)
+    tecs_acceleration_max: float = quantity(
+        3.0, "m/s^2", "tecs: largest commanded airspeed change rate", gt=0
+    )
+    tecs_throttle_gain: float = quantity(
+        0.5, "-", "tecs: loop gain of the energy rate error, in units of the feed-forward", ge=0
+    )
+    tecs_pitch_gain: float = quantity(1.0, "rad", "tecs: pitch per unit balance rate error", ge=0)
+    tecs_integral_rate: float = quantity(
+        0.3, "1/s", "tecs: integral gains as a share of the proportional ones", ge=0
+    )
 
 
 def design_gains(
@@ -111,4 +134,16 @@ def design_gains(
     records["altitude_zone"] = d.altitude_zone
     records["takeoff_altitude"] = d.takeoff_altitude
     records["takeoff_pitch"] = math.radians(d.takeoff_pitch_deg)
+    records["tecs"] = float(d.longitudinal == "tecs")
+    records["tecs_gravity"] = gravity
+    records["tecs_altitude_gain"] = 1.0 / d.tecs_altitude_time_constant
+    records["tecs_airspeed_gain"] = 1.0 / d.tecs_airspeed_time_constant
+    records["tecs_climb_max"] = d.tecs_climb_rate_max
+    records["tecs_acceleration_max"] = d.tecs_acceleration_max
+    throttle_per_energy = gravity / k.a_v2
+    records["tecs_throttle_per_energy"] = throttle_per_energy
+    records["tecs_throttle_p"] = d.tecs_throttle_gain * throttle_per_energy
+    records["tecs_throttle_i"] = d.tecs_integral_rate * d.tecs_throttle_gain * throttle_per_energy
+    records["tecs_pitch_p"] = d.tecs_pitch_gain
+    records["tecs_pitch_i"] = d.tecs_integral_rate * d.tecs_pitch_gain
     return records
