@@ -95,6 +95,13 @@ class FlockingStage:
         the agents' own numbering), not renumbered: (None, None) if not fresh."""
         return self.controller.searched_neighbors() if self._fresh(time) else (None, None)
 
+    def close_links_now(
+        self, time: float, distance: float
+    ) -> tuple[Neighbors | None, np.ndarray | None]:
+        """:meth:`searched_neighbors_now`, or lists holding at least every link shorter
+        than ``distance`` [m] (≤ the rule's radius): what a collision count needs."""
+        return self.controller.close_links(distance) if self._fresh(time) else (None, None)
+
     def _fresh(self, time: float) -> bool:
         radio = self.controller.communication
         perfect = (
@@ -257,7 +264,7 @@ class CollisionWatch:
         positions = stacked(self.groups, "position_ned")
         close, labels = None, None
         if self.stage.neighbors_complete:
-            close, labels = self.stage.searched_neighbors_now(sim.time)
+            close, labels = self.stage.close_links_now(sim.time, 2.0 * self.radius)
         found = find_collisions(
             positions, self.radius, self.obstacles, self.dims, neighbors=close, labels=labels
         )

@@ -27,6 +27,7 @@ from aeroswarm.swarm.neighbors import Neighbors, find_neighbors, sort_into_cells
 from aeroswarm.swarm.objective import Objective
 from aeroswarm.swarm.obstacles import Obstacles
 from aeroswarm.swarm.rule import SwarmContext, SwarmRule
+from aeroswarm.swarm.verlet import VerletLists
 
 SORT_MIN_AGENTS = 2048
 """Groups at least this large are sorted spatially for order-independent rules."""
@@ -51,14 +52,19 @@ class SwarmController:
     neighbour search (None: open space). rng: the random stream of the swarm (noise,
     packet loss).
 
-    State kept between ticks: the communication delay line, and the neighbour lists of
-    the last tick (``neighbors``, for metrics and plots).
+    State kept between ticks: the communication delay line, the Verlet lists of a
+    pairwise rule, and the neighbour lists of the last tick (``neighbors``, for metrics
+    and plots).
 
     A rule that declares ``order_independent = True`` (it treats all agents alike, as
     the built-in ones do) is given the agents sorted cell by cell
     (:func:`~aeroswarm.swarm.neighbors.sort_spatially`), so that neighbours are close in
     memory, and its output is put back in the agents' order: about twice as fast for
-    large groups, and the same commands up to rounding.
+    large groups, and the same commands up to rounding. A ``pairwise`` rule (a sum of
+    pair terms, as Olfati-Saber's; with a perfect radio in open space) runs straight on
+    Verlet lists (:mod:`~aeroswarm.swarm.verlet`) kept between ticks, the agents
+    re-sorted only when the lists are rebuilt: the same neighbours, the sums in another
+    order (the same commands to rounding), no neighbour lists built unless asked for.
     """
 
     def __init__(
@@ -99,16 +105,35 @@ class SwarmController:
         self.channel = CommunicationChannel(self.communication, rng)
         self._neighbors: Neighbors | None = None
         self._order: np.ndarray | None = None
+        self._lists = VerletLists()  # a pairwise rule's candidates, kept between ticks
+        self._pairwise: tuple | None = None  # its last tick: (positions, r, nearest²)
 
     def searched_neighbors(self) -> tuple[Neighbors | None, np.ndarray | None]:
         """The last tick's lists as searched, and the agent of each of their rows and
         indices (None: the agents' own numbering): no renumbering, for a caller that
-        needs only a few links (collisions)."""
+        needs only a few links. After a tick of a pairwise rule they are taken from its
+        Verlet lists now (the same neighbours)."""
+        if self._neighbors is None and self._pairwise is not None:
+            positions, radius, _ = self._pairwise
+            self._neighbors = self._lists.links(positions, radius)
         return self._neighbors, self._order
+
+    def close_links(self, distance: float) -> tuple[Neighbors | None, np.ndarray | None]:
+        """:meth:`searched_neighbors`, or lists holding at least every link of the last
+        tick shorter than ``distance`` [m] (≤ the search radius; e.g. collisions): after
+        a tick of a pairwise rule, only the agents with a neighbour that close."""
+        if self._neighbors is not None or self._pairwise is None:
+            return self._neighbors, self._order
+        positions, radius, nearest = self._pairwise
+        if distance > radius:
+            raise ValueError(f"distance {distance} m beyond the search radius {radius} m")
+        rows = np.flatnonzero(nearest < distance * distance)
+        return self._lists.links(positions, distance, rows), self._order
 
     @property
     def neighbors(self) -> Neighbors | None:
         """The neighbour lists used at the last tick, in the agents' numbering."""
+        self.searched_neighbors()
         if self._order is not None:
             self._neighbors = self._neighbors.relabel(self._order)
             self._order = None
@@ -121,8 +146,13 @@ class SwarmController:
         seen_positions, seen_velocities = self.channel.broadcast(positions, velocities)
         delayed = seen_positions is not positions
         radius = min(self.rule.neighbor_radius, self.communication.radio_range)
+        sorting = getattr(self.rule, "order_independent", False)
+        sorting = sorting and len(positions) >= SORT_MIN_AGENTS
+        perfect = not (delayed or self.channel.lossy or self.box_size is not None)
+        if sorting and perfect and getattr(self.rule, "pairwise", False):
+            return self._pairwise_step(positions, velocities, radius)
         order = grid = None
-        if getattr(self.rule, "order_independent", False) and len(positions) >= SORT_MIN_AGENTS:
+        if sorting:
             order, positions, grid = sort_into_cells(positions, radius, self.dims, self.box_size)
             velocities = _take(velocities, order)
             seen_positions = _take(seen_positions, order) if delayed else positions
@@ -139,8 +169,32 @@ class SwarmController:
             ),
             self.rule.max_neighbors,
         )
-        self._neighbors, self._order = neighbors, order
-        context = SwarmContext(
+        self._neighbors, self._order, self._pairwise = neighbors, order, None
+        context = self._context(seen_positions, seen_velocities)
+        raw = self.rule.command(positions, velocities, neighbors, context)
+        return self._limit(raw, velocities, order)
+
+    def _pairwise_step(
+        self, positions: np.ndarray, velocities: np.ndarray, radius: float
+    ) -> SwarmCommand:
+        """A pairwise rule (``pairwise``: a perfect radio, open space) run straight on
+        the Verlet lists, the agents in the lists' order."""
+        lists = self._lists
+        positions = lists.update(positions, radius, self.dims)
+        velocities = _take(velocities, lists.order)
+        raw, nearest = self.rule.fused_command(
+            positions,
+            velocities,
+            (lists.offsets, lists.indices),
+            radius,
+            self._context(positions, velocities),
+        )
+        self._neighbors, self._order = None, lists.order
+        self._pairwise = (positions, radius, nearest)
+        return self._limit(raw, velocities, lists.order)
+
+    def _context(self, seen_positions: np.ndarray, seen_velocities: np.ndarray) -> SwarmContext:
+        return SwarmContext(
             dt=self.dt,
             dims=self.dims,
             obstacles=self.obstacles,
@@ -149,11 +203,13 @@ class SwarmController:
             neighbor_positions=seen_positions,
             neighbor_velocities=seen_velocities,
         )
-        raw = np.ascontiguousarray(
-            self.rule.command(positions, velocities, neighbors, context), dtype=np.float64
-        )
-        if raw.shape != positions.shape:
-            raise ValueError(f"the rule returned shape {raw.shape}, expected {positions.shape}")
+
+    def _limit(
+        self, raw: np.ndarray, velocities: np.ndarray, order: np.ndarray | None
+    ) -> SwarmCommand:
+        raw = np.ascontiguousarray(raw, dtype=np.float64)
+        if raw.shape != velocities.shape:
+            raise ValueError(f"the rule returned shape {raw.shape}, expected {velocities.shape}")
         return limit_command(
             raw,
             velocities,

@@ -38,6 +38,7 @@ from pydantic import model_validator
 
 from aeroswarm.config.base import quantity
 from aeroswarm.core.kernel import DroneLoop, kernel
+from aeroswarm.swarm.fused import fused_rule_loop
 from aeroswarm.swarm.obstacles import surface_point
 from aeroswarm.swarm.rule import KernelRule, Output, SwarmContext, spacing_alias
 from aeroswarm.swarm.rule_kernel import relative, rule_loop
@@ -167,11 +168,24 @@ class OlfatiSaber(KernelRule):
         return tuple(v for c1, c2 in pairs for v in (c1, 2.0 * math.sqrt(c1) if c2 is None else c2))
 
     def kernel_loop(self, agents: int, context: SwarmContext) -> tuple[DroneLoop, tuple]:
-        """The loop and (γ on, β on, ε, 1/ε, 1/r_α, d_α, h_α, a, b, d_β, r′, h_β, the gains)."""
+        """The loop and its parameters (:meth:`loop_parameters`)."""
+        return _command_loop, self.loop_parameters()
+
+    @property
+    def pairwise(self) -> bool:
+        """A sum of pair terms when every neighbour within r counts (no ``max_neighbors``)."""
+        return self.max_neighbors is None
+
+    def fused_kernel_loop(self, agents: int, context: SwarmContext) -> tuple[DroneLoop, tuple]:
+        """The loop on candidate lists and its parameters (:meth:`loop_parameters`)."""
+        return _fused_loop, self.loop_parameters()
+
+    def loop_parameters(self) -> tuple:
+        """(γ on, β on, ε, 1/ε, 1/r_α, d_α, h_α, a, b, d_β, r′, h_β, the gains) of the loops."""
         eps = self.epsilon
         d_obstacle = self.obstacle_distance_ratio * self.distance
         # Reciprocals, multiplied in the loop: 12 % faster than dividing there.
-        return _command_loop, (
+        return (
             self.algorithm >= 2,
             self.algorithm == 3,
             eps,
@@ -192,27 +206,56 @@ class OlfatiSaber(KernelRule):
 def _agent_command(i, q0, q1, q2, v0, v1, v2, neighbors, obstacles, objective, dims, parameters):
     """u_i [m/s²] of Algorithm 1, 2 or 3 (module docstring; arguments: ``rule_loop``)."""
     offsets, indices, seen_positions, seen_velocities = neighbors
-    kinds, geometry = obstacles
-    migration, goal = objective[:2]
-    use_gamma, use_beta, eps, inv_eps, inv_r_alpha, d_alpha, h_alpha, a, b = parameters[:9]
-    d_beta, r_beta, h_beta = parameters[9:12]
-    c1_alpha, c2_alpha, c1_gamma, c2_gamma, c1_beta, c2_beta = parameters[12:]
     u0 = u1 = u2 = 0.0
     for m in range(offsets[i], offsets[i + 1]):  # α-agents
         j = indices[m]
         z0, z1, z2 = relative(seen_positions, j, q0, q1, q2, dims)
-        squared = z0 * z0 + z1 * z1 + z2 * z2
-        root = math.sqrt(1.0 + eps * squared)
-        z_sigma = (root - 1.0) * inv_eps  # ‖q_j − q_i‖_σ
-        x = z_sigma * inv_r_alpha
-        if x >= 1.0:
-            continue
-        adjacency = bump(x, h_alpha)
-        gradient = c1_alpha * adjacency * phi(z_sigma - d_alpha, a, b) / root
-        consensus = c2_alpha * adjacency
-        u0 += gradient * z0 + consensus * (seen_velocities[j, 0] - v0)
-        u1 += gradient * z1 + consensus * (seen_velocities[j, 1] - v1)
-        u2 += gradient * z2 + consensus * (seen_velocities[j, 2] - v2)
+        a0, a1, a2 = _alpha_term(
+            z0,
+            z1,
+            z2,
+            z0 * z0 + z1 * z1 + z2 * z2,
+            seen_velocities[j, 0] - v0,
+            seen_velocities[j, 1] - v1,
+            seen_velocities[j, 2] - v2,
+            parameters,
+        )
+        u0 += a0
+        u1 += a1
+        u2 += a2
+    return _own_terms(u0, u1, u2, q0, q1, q2, v0, v1, v2, obstacles, objective, dims, parameters)
+
+
+@kernel(inline="always")
+def _alpha_term(z0, z1, z2, squared, w0, w1, w2, parameters):
+    """One α-agent's term c₁^α φ_α(‖z‖_σ) n_ij + c₂^α a_ij w, for q_j − q_i = z [m]
+    (‖z‖² = ``squared``) and p_j − p_i = w [m/s]: zero from r on. Without branches
+    (ρ_h's cases are selected), so that the candidate loop pipelines."""
+    eps, inv_eps, inv_r_alpha, d_alpha, h_alpha, a, b = parameters[2:9]
+    c1_alpha, c2_alpha = parameters[12:14]
+    root = math.sqrt(1.0 + eps * squared)
+    z_sigma = (root - 1.0) * inv_eps  # ‖q_j − q_i‖_σ
+    x = z_sigma * inv_r_alpha
+    # ρ_h(x) (see bump): 1 below h, the quarter wave on [h, 1), 0 from 1 on.
+    s = sin_quarter_wave(0.5 * math.pi * (1.0 - min(max(x, h_alpha), 1.0)) / (1.0 - h_alpha))
+    adjacency = 1.0 if x < h_alpha else (s * s if x < 1.0 else 0.0)
+    gradient = c1_alpha * adjacency * phi(z_sigma - d_alpha, a, b) / root
+    consensus = c2_alpha * adjacency
+    return (
+        gradient * z0 + consensus * w0,
+        gradient * z1 + consensus * w1,
+        gradient * z2 + consensus * w2,
+    )
+
+
+@kernel(inline="always")
+def _own_terms(u0, u1, u2, q0, q1, q2, v0, v1, v2, obstacles, objective, dims, parameters):
+    """u [m/s²], the α-agents' sum, plus the γ-agent's and the β-agents' terms."""
+    kinds, geometry = obstacles
+    migration, goal = objective[:2]
+    use_gamma, use_beta, eps = parameters[:3]
+    d_beta, r_beta, h_beta = parameters[9:12]
+    c1_gamma, c2_gamma, c1_beta, c2_beta = parameters[14:]
     if use_gamma:  # γ-agent
         if not math.isnan(goal[0]):
             e0, e1, e2 = q0 - goal[0], q1 - goal[1], q2 - goal[2]
@@ -251,3 +294,4 @@ def _agent_command(i, q0, q1, q2, v0, v1, v2, neighbors, obstacles, objective, d
 
 
 _command_loop = rule_loop(_agent_command)
+_fused_loop = fused_rule_loop(_alpha_term, _own_terms)

@@ -103,6 +103,48 @@ class KernelRule(StrictModel):
     def kernel_loop(self, agents: int, context: SwarmContext) -> tuple[DroneLoop, tuple]:
         """The rule's loop over ``agents`` agents and its ``parameters`` for this tick."""
 
+    @property
+    def pairwise(self) -> bool:
+        """Whether the rule is a sum of pair terms that runs straight on candidate lists
+        (:meth:`fused_command`)."""
+        return False
+
+    def fused_kernel_loop(self, agents: int, context: SwarmContext) -> tuple[DroneLoop, tuple]:
+        """A ``pairwise`` rule's loop on candidate lists
+        (:func:`~aeroswarm.swarm.fused.fused_rule_loop`) and its parameters."""
+        raise NotImplementedError(f"{type(self).__name__} is not pairwise")
+
+    def fused_command(
+        self,
+        positions: np.ndarray,
+        velocities: np.ndarray,
+        candidates: tuple[np.ndarray, np.ndarray],
+        radius: float,
+        context: SwarmContext,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`command` of a ``pairwise`` rule, the neighbours within ``radius`` [m]
+        found on the way among ``candidates`` ((offsets, indices) in CSR form, holding
+        every neighbour; the current states seen), positions and velocities (N, 3) NED:
+        the command and each agent's squared distance to its nearest candidate [m²]
+        (its nearest neighbour's if it has one; inf: no candidate)."""
+        loop, parameters = self.fused_kernel_loop(positions.shape[0], context)
+        out = np.empty_like(positions)
+        nearest = np.empty(positions.shape[0])
+        loop(
+            positions.shape[0],
+            positions,
+            velocities,
+            candidates,
+            radius,
+            (context.obstacles.kinds, context.obstacles.geometry),
+            context.objective.kernel_tuple(),
+            context.dims,
+            parameters,
+            out,
+            nearest,
+        )
+        return out, nearest
+
     def command(
         self,
         positions: np.ndarray,
