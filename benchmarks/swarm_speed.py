@@ -8,7 +8,9 @@ agent per d³/√2, about 10 neighbours within r = 1.2 d; 2D: one per (√3/2) d
 random velocities and a migration objective. Every case is called once to compile (or
 load) the kernels, then timed ``--repeats`` times; the median and the fastest call are
 reported. An agent-step is one agent's command computed once; at a 20 Hz swarm rate,
-real time needs one call in at most 50 ms. Numba uses all the cores it sees
+real time needs one call in at most 50 ms. A pairwise rule (Olfati-Saber) keeps its
+Verlet lists between ticks: the step column reuses them (agents that do not move), the
+"new lists" column builds them as a rebuild tick does. Numba uses all the cores it sees
 (NUMBA_NUM_THREADS). The search and rule columns time those parts alone, on arrays
 already in the controller's spatial order.
 """
@@ -68,16 +70,21 @@ def bench(rule_name: str, n: int, dims: int, repeats: int) -> dict:
         velocities[:, 2] = 0.0
     rule = RULES[rule_name]()
     objective = Objective(migration_velocity=(3.0, 0.0, 0.0))
-    controller = SwarmController(
-        rule,
-        dt=SWARM_PERIOD,
-        dims=dims,
-        speed_max=10.0,
-        acceleration_max=10.0,
-        objective=objective,
-        rng=np.random.default_rng(1),
-    )
+
+    def new_controller() -> SwarmController:
+        return SwarmController(
+            rule,
+            dt=SWARM_PERIOD,
+            dims=dims,
+            speed_max=10.0,
+            acceleration_max=10.0,
+            objective=objective,
+            rng=np.random.default_rng(1),
+        )
+
+    controller = new_controller()
     step, step_min = _time(lambda: controller.step(positions, velocities), repeats)
+    rebuilt, _ = _time(lambda: new_controller().step(positions, velocities), repeats)
     order, sorted_positions = sort_spatially(positions, rule.neighbor_radius, dims)
     sorted_velocities = velocities[order]
     search, _ = _time(
@@ -103,6 +110,7 @@ def bench(rule_name: str, n: int, dims: int, repeats: int) -> dict:
         "neighbors_mean": float(neighbors.counts.mean()),
         "step_ms_median": 1e3 * step,
         "step_ms_min": 1e3 * step_min,
+        "step_new_lists_ms": 1e3 * rebuilt,
         "search_ms": 1e3 * search,
         "rule_ms": 1e3 * command,
         "agent_steps_per_s": n / step,
@@ -120,7 +128,8 @@ def main() -> None:
     arguments = parser.parse_args()
     if not arguments.json:
         print(
-            f"{'rule':<13}{'N':>9}  {'step ms (min)':>15}  {'search':>7}  {'rule':>7}  "
+            f"{'rule':<13}{'N':>9}  {'step ms (min)':>15}  {'new lists':>9}  {'search':>7}  "
+            f"{'rule':>7}  "
             f"{'agent-steps/s':>14}  {'× real time @20 Hz':>19}"
         )
     for n in arguments.agents:
@@ -129,7 +138,9 @@ def main() -> None:
             print(json.dumps(row))
             continue
         step = f"{row['step_ms_median']:>7.2f} ({row['step_ms_min']:>5.2f})"
-        parts = f"{row['search_ms']:>7.2f}  {row['rule_ms']:>7.2f}"
+        parts = (
+            f"{row['step_new_lists_ms']:>9.2f}  {row['search_ms']:>7.2f}  {row['rule_ms']:>7.2f}"
+        )
         rates = f"{row['agent_steps_per_s']:>14,.0f}  {row['real_time_at_20_hz']:>19.1f}"
         print(f"{row['rule']:<13}{n:>9,}  {step}  {parts}  {rates}")
 
