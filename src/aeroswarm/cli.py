@@ -71,20 +71,22 @@ def run(
     signals = RunSignals()
     planned = None
     try:
+        from aeroswarm.scenarios.compile_ahead import CompileAhead
         from aeroswarm.scenarios.loading import load_scenario
         from aeroswarm.scenarios.run_folder import LARGE_RECORDING_BYTES, claim_folder, plan_run
 
         config = load_scenario(scenario, sets=sets)
-        planned = plan_run(config, name=_scenario_name(scenario), out=out)
-        claim_folder(planned)  # before the progress bar: an --out it cannot write, a full disk
-        if planned.recording_bytes > LARGE_RECORDING_BYTES:
-            console.print(
-                f"warning: the recording will take {planned.recording_bytes / 1e9:.3g} GB "
-                "(rates.record_hz and recording.drones record less)",
-                soft_wrap=True,
-            )
-        signals.sim = planned.sim
-        result = run_with_progress(planned, signals, console, quiet=quiet)
+        with CompileAhead(config):  # a first run compiles in two processes
+            planned = plan_run(config, name=_scenario_name(scenario), out=out)
+            claim_folder(planned)  # before the progress bar: an --out it cannot write, a full disk
+            if planned.recording_bytes > LARGE_RECORDING_BYTES:
+                console.print(
+                    f"warning: the recording will take {planned.recording_bytes / 1e9:.3g} GB "
+                    "(rates.record_hz and recording.drones record less)",
+                    soft_wrap=True,
+                )
+            signals.sim = planned.sim
+            result = run_with_progress(planned, signals, console, quiet=quiet)
         if not quiet:
             print_result(result)
         else:

@@ -44,6 +44,7 @@ explained in ``docs/architecture.md``):
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import inspect
@@ -59,7 +60,8 @@ from numba import njit
 from numba.core import event
 from numba.core.caching import FunctionCache
 
-from aeroswarm._kernel_cache import configure_kernel_cache
+from aeroswarm._kernel_cache import claim_compilation, configure_kernel_cache, release_compilation
+from aeroswarm.core.compile_speed import speed_up_compilation
 
 configure_kernel_cache()  # before the first kernel: every kernel is made by `kernel` below
 
@@ -68,14 +70,44 @@ _log = logging.getLogger("aeroswarm")
 
 class SelfHealingCache(FunctionCache):
     """Numba's on-disk cache of a kernel, which deletes a file it cannot load (truncated,
-    garbage, written by a crashed process) so that the kernel is compiled and cached anew."""
+    garbage, written by a crashed process) so that the kernel is compiled and cached anew,
+    and which compiles a kernel missing from the cache under a lock shared by every
+    process (:func:`aeroswarm._kernel_cache.claim_compilation`): a process that needs a
+    kernel another one is compiling waits for it (a compilation, for :class:`CompileWatch`)
+    and loads it."""
 
     def load_overload(self, sig, target_context):
+        loaded = self._load_or_heal(sig, target_context)
+        if loaded is not None:
+            return loaded
+        if claim_compilation(self.cache_path, self._impl.filename_base, self._waiting):
+            loaded = self._load_or_heal(sig, target_context)  # cached by the one we waited for
+            if loaded is not None:
+                release_compilation(self.cache_path, self._impl.filename_base)
+                return loaded
+        speed_up_compilation()
+        return None
+
+    def save_overload(self, sig, data):
+        try:
+            super().save_overload(sig, data)
+        finally:
+            self.release()
+
+    def release(self) -> None:
+        """Release this kernel's compile lock (once cached, or when its compilation failed)."""
+        release_compilation(self.cache_path, self._impl.filename_base)
+
+    def _waiting(self) -> contextlib.AbstractContextManager:
+        return event.trigger_event(WAITING, data={"py_func": self._py_func})
+
+    def _load_or_heal(self, sig, target_context):
         try:
             return super().load_overload(sig, target_context)
         except Exception as error:
             for path in Path(self.cache_path).glob(f"{self._impl.filename_base}.*"):
-                path.unlink(missing_ok=True)
+                if path.suffix != ".lock":
+                    path.unlink(missing_ok=True)
             _log.warning(
                 "aeroswarm: the kernel cache of %s could not be loaded (%s: %s); "
                 "deleted it, compiling the kernel again",
@@ -84,9 +116,35 @@ class SelfHealingCache(FunctionCache):
             return None
 
 
+WAITING = "aeroswarm:compile-wait"
+"""The Numba event of a process waiting for another one that compiles a kernel it needs."""
+
+
+class _ReleaseOnFailure(event.Listener):
+    """Releases the compile lock of a kernel whose compilation raised (a typing error)."""
+
+    def on_start(self, event: event.Event) -> None:
+        pass
+
+    def on_end(self, event: event.Event) -> None:
+        # A compilation that succeeded added its overload (and is cached right after);
+        # Numba 0.68's ``Event.is_failed`` says the opposite of its name, so not asked.
+        dispatcher = event.data["dispatcher"]
+        cache = getattr(dispatcher, "_cache", None)
+        if (
+            isinstance(cache, SelfHealingCache)
+            and tuple(event.data["args"]) not in dispatcher.overloads
+        ):
+            cache.release()
+
+
+event.register("numba:compile", _ReleaseOnFailure())
+
+
 class CompileWatch(event.Listener):
     """``with CompileWatch() as watch:`` counts the seconds Numba spends compiling
-    kernels (``watch.seconds``; loading one from the cache is not compiling) and calls
+    kernels (``watch.seconds``; loading one from the cache is not compiling, waiting for
+    another process that compiles it is) and calls
     ``on_change(True)`` when a compilation starts, ``on_change(False)`` when it ends."""
 
     def __init__(self, on_change: Callable[[bool], None] | None = None) -> None:
@@ -116,10 +174,12 @@ class CompileWatch(event.Listener):
 
     def __enter__(self) -> CompileWatch:
         event.register("numba:compile", self)
+        event.register(WAITING, self)
         return self
 
     def __exit__(self, *exc: object) -> None:
         event.unregister("numba:compile", self)
+        event.unregister(WAITING, self)
 
 
 def kernel(function: Callable | None = None, **options: Any) -> Any:
