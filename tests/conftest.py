@@ -93,8 +93,30 @@ def pytest_sessionstart(session: pytest.Session) -> None:
     session.config.stash[_TREE] = _tree_status()
 
 
+# What the slowest first tests compile (a flock, the controller scenario with the default,
+# LQR and fixed-wing autopilots), compiled in a second process while the first tests run:
+# every kernel compiles once, in whichever process reaches it first (the other waits).
+WARM_UP = (("flocking", []), ("controller", []), ("controller", ["autopilot=lqr"]),
+           ("controller", ["vehicle=fixed-wing"]))  # fmt: skip
+WARM_UP_FROM_TESTS = 200  # a run of fewer tests compiles only what it needs
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Start compiling the kernels of :data:`WARM_UP` in a second process, for a long run."""
+    if len(session.items) < WARM_UP_FROM_TESTS:
+        return
+    from aeroswarm.scenarios.compile_ahead import start
+    from aeroswarm.scenarios.loading import load_scenario
+
+    configs = [load_scenario(name, sets=sets) for name, sets in WARM_UP]
+    session.config.stash[_WARMER] = start(configs)
+
+
 def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     """Fail the run if the tests changed the working tree, ignored files included."""
+    from aeroswarm.scenarios.compile_ahead import stop
+
+    stop(session.config.stash.get(_WARMER, None))
     before, after = session.config.stash.get(_TREE, None), _tree_status()
     if before is None or after is None or after == before:
         return
@@ -104,3 +126,4 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
 
 
 _TREE = pytest.StashKey[set[str] | None]()
+_WARMER = pytest.StashKey[subprocess.Popen | None]()

@@ -88,7 +88,7 @@ def test_a_slice_assignment_of_the_wrong_shape_still_raises():  # its message is
 
 def test_a_run_that_compiles_starts_the_helper_process_once(monkeypatch):
     started = []
-    monkeypatch.setattr(compile_ahead, "start", lambda config: started.append(config) or None)
+    monkeypatch.setattr(compile_ahead, "start", lambda configs: started.extend(configs))
     config = load_scenario("flocking")
 
     with CompileAhead(config):
@@ -107,7 +107,7 @@ def test_the_helper_process_compiles_a_scenario_from_its_configuration():
     config = load_scenario("flocking", sets=["drones=3", "duration=0.1"])
     result = subprocess.run(
         [sys.executable, "-m", "aeroswarm.scenarios.compile_ahead"],
-        input=json.dumps(config.model_dump(mode="json")),
+        input=json.dumps([config.model_dump(mode="json")]),
         capture_output=True,
         text=True,
         timeout=600,

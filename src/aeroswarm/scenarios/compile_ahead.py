@@ -38,10 +38,12 @@ class CompileAhead(event.Listener):
     def __init__(self, config: ScenarioConfig) -> None:
         self.config = config
         self.process: subprocess.Popen | None = None
+        self._started = False
 
     def on_start(self, event: event.Event) -> None:
-        if self.process is None:
-            self.process = start(self.config)
+        if not self._started:
+            self._started = True
+            self.process = start([self.config])
 
     def on_end(self, event: event.Event) -> None:
         pass
@@ -55,9 +57,10 @@ class CompileAhead(event.Listener):
         stop(self.process)
 
 
-def start(config: ScenarioConfig) -> subprocess.Popen | None:
-    """Start the second process, which compiles ``config``'s kernels; None if it cannot."""
-    text = json.dumps(config.model_dump(mode="json"))
+def start(configs: list[ScenarioConfig]) -> subprocess.Popen | None:
+    """Start the second process, which compiles the kernels of ``configs`` one after the
+    other (:func:`compile_kernels`); None if it cannot."""
+    text = json.dumps([config.model_dump(mode="json") for config in configs])
     try:
         process = subprocess.Popen(
             [sys.executable, "-m", "aeroswarm.scenarios.compile_ahead"],
@@ -98,10 +101,12 @@ def compile_kernels(config: ScenarioConfig) -> None:
 
 
 def main() -> None:
-    """The second process: the configuration as JSON on stdin."""
+    """The second process: a JSON list of configurations on stdin."""
     from aeroswarm.scenarios.loading import validate
 
-    compile_kernels(validate(json.loads(sys.stdin.read())))
+    for data in json.loads(sys.stdin.read()):
+        with contextlib.suppress(Exception):
+            compile_kernels(validate(data))
 
 
 if __name__ == "__main__":

@@ -146,13 +146,18 @@ def plot(recording: Recording, config: ScenarioConfig, folder: Path) -> list[Pat
     """Maps (top and 3D with obstacles), the swarm's measures over time, and the GIF."""
     from aeroswarm.io.flock_plots import flight_gif, swarm_plot
     from aeroswarm.io.maps import map_plots
+    from aeroswarm.io.plots import _matplotlib
+    from aeroswarm.io.side_by_side import side_by_side
 
     agents = config.vehicle_model.label
     title = f"flocking — {config.drones} {agents}, {config.algorithm}, {config.dims}D"
-    paths = map_plots(recording, folder, title=title, max_tracks=MAP_TRACKS)
+    folder.mkdir(parents=True, exist_ok=True)
+    tasks = [lambda: map_plots(recording, folder, title=title, max_tracks=MAP_TRACKS)]
     metrics = folder.parent / "metrics.csv"
     if metrics.exists():
-        paths.append(swarm_plot(metrics, recording, folder / "swarm.png", title=title))
+        tasks.append(lambda: [swarm_plot(metrics, recording, folder / "swarm.png", title=title)])
     if config.video:
-        paths.append(flight_gif(recording, folder / "flight.gif", title=title))
-    return paths
+        tasks.append(lambda: [flight_gif(recording, folder / "flight.gif", title=title)])
+    _matplotlib()  # imported once, before the forks: each one draws at once
+    # About a second each: drawn side by side, in forked processes.
+    return [path for paths in side_by_side(tasks) for path in paths]
