@@ -15,7 +15,7 @@ no second process.
 
 The second process is a helper only: it writes nothing but the kernel cache, its
 errors (a vehicle kind registered in the first process alone, say) end it quietly, and
-it is ended when the run's kernels are ready.
+the run ends it when it ends (it has finished long before, as a rule).
 """
 
 from __future__ import annotations
