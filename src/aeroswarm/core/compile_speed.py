@@ -16,7 +16,9 @@ once, when the first kernel misses the cache (``core.kernel.SelfHealingCache``).
    target's message ("cannot assign slice from input of different size") compiles
    in well under a second.
 
-Either change is left out when Numba's internals differ from what it expects.
+Both reach into Numba's internals, so they apply only to the Numba minor versions they
+were checked against (:data:`CHECKED_NUMBA`, the golden runs passing with them on),
+and either is left out when the internals differ from what it expects.
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ import copy
 import functools
 import threading
 from typing import Any
+
+CHECKED_NUMBA = ("0.68",)
+"""Numba versions (major.minor) these changes were checked with; any other compiles as is."""
 
 _inlining = threading.local()  # .memos: scope id → deepcopy memo, inside one inlining
 
@@ -82,6 +87,10 @@ def _cheap_shape_errors() -> None:
 @functools.cache
 def speed_up_compilation() -> None:
     """Apply both changes (once per process; before the first compilation)."""
+    import numba
+
+    if ".".join(numba.__version__.split(".")[:2]) not in CHECKED_NUMBA:
+        return
     for change in (_share_inline_copies, _cheap_shape_errors):
         try:
             change()
