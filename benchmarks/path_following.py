@@ -1,6 +1,7 @@
 """Cross-track error of the path-manager scenario: the book's follower against L1.
 
-    python benchmarks/path_following.py                      # the table of docs/guidance.md
+    python benchmarks/path_following.py                      # print the table
+    python benchmarks/path_following.py --write              # and rewrite docs/guidance.md's
     python benchmarks/path_following.py --winds 0 3 --paths dubins
 
 Each case is one ``aeroswarm run path-manager`` (quadcopters fly the seed's waypoint
@@ -41,9 +42,10 @@ def case(vehicle: str, path_type: str, wind: float, law: str) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicles", nargs="+", default=["quadcopter", "fixed-wing"])
-    parser.add_argument("--paths", nargs="+", default=["lines", "dubins"])
+    parser.add_argument("--paths", nargs="+", default=["dubins"])
     parser.add_argument("--winds", nargs="+", type=float, default=[0.0, 3.0, 5.0])
     parser.add_argument("--json", action="store_true", help="print JSON rows")
+    parser.add_argument("--write", action="store_true", help="rewrite docs/guidance.md's table")
     arguments = parser.parse_args()
     cases = [
         (vehicle, path_type, wind)
@@ -51,22 +53,28 @@ def main() -> None:
         for path_type in arguments.paths
         for wind in arguments.winds
     ]
+    lines = [
+        "| vehicle | paths | wind [m/s] | book mean / max [m] | l1 mean / max [m] | l1 / book |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
     if not arguments.json:
-        print(
-            "| vehicle | paths | wind [m/s] | book mean / max [m] | l1 mean / max [m] | l1 / book |"
-        )
-        print("|---|---|---:|---:|---:|---:|", flush=True)
+        print("\n".join(lines), flush=True)
     rows = []
     for vehicle, path_type, wind in cases:  # a row as soon as its two runs are done
         book, l1 = (case(vehicle, path_type, wind, law) for law in ("book", "l1"))
         rows += [book, l1]
+        flown = "" if book["reached"] and l1["reached"] else " (a route not flown)"
+        lines.append(f"| {vehicle} | {path_type} | {wind:g} | {book['mean_m']:.2f} / "
+                     f"{book['max_m']:.2f} | {l1['mean_m']:.2f} / {l1['max_m']:.2f} | "
+                     f"{l1['mean_m'] / book['mean_m']:.2f}{flown} |")  # fmt: skip
         if not arguments.json:
-            flown = "" if book["reached"] and l1["reached"] else " (a route not flown)"
-            print(f"| {vehicle} | {path_type} | {wind:g} | {book['mean_m']:.2f} / "
-                  f"{book['max_m']:.2f} | {l1['mean_m']:.2f} / {l1['max_m']:.2f} | "
-                  f"{l1['mean_m'] / book['mean_m']:.2f}{flown} |", flush=True)  # fmt: skip
+            print(lines[-1], flush=True)
     if arguments.json:
         print(json.dumps(rows, indent=2))
+    if arguments.write:
+        from doc_block import DOCS, replace_block
+
+        replace_block(DOCS / "guidance.md", "path-following", "\n".join(lines))
 
 
 if __name__ == "__main__":

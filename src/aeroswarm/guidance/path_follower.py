@@ -81,7 +81,7 @@ class PathFollowerParameters(StrictModel):
         "book", description="book (the vector fields of ch. 10) | l1 (Park, Deyst & How 2004)"
     )
     l1_period: float = quantity(
-        2.0, "s", "l1: period T of the approach (L1 = ζ T V / π); aircraft: 17 s", gt=0
+        2.0, "s", "l1: period T of the approach (L1 = ζ T V / π); aircraft: 6 s", gt=0
     )
     l1_damping: float = quantity(
         0.7071, "-", "l1: damping ζ (1/√2: Park's gain 4ζ² = 2, which flies a circle exactly)",

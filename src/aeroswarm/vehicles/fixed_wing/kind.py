@@ -79,7 +79,7 @@ FIXED_WING = VehicleKind(
             "turn_radius": 120.0,
             "hold_radius": 120.0,
             "goal_radius": 30.0,
-            "follower": {"l1_period": 17.0},
+            "follower": {"l1_period": 6.0},
         },
     },
     adapter=AircraftAdapter(),
