@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import signal, special
 
-from aeroswarm.world.turbulence import _lower_gamma_123
+from aeroswarm.world.turbulence import _lower_gamma_123, low_altitude_parameters
 from aeroswarm.world.wind import (
     TURBULENCE_PARAMETERS,
     Wind,
@@ -50,7 +50,9 @@ def test_spectrum_and_variance_match_dryden(band, altitude, correlation_length):
     (u along the course) each component's Welch PSD is within ±1.5 dB of the analytic
     Dryden spectrum from 4 frequency bins up to fs/10, and its variance within 10 % of σ²."""
     dt, steps, n = 0.1, 20_000, 50
-    config = WindConfig(turbulence="light", correlation_length=correlation_length)
+    config = WindConfig(
+        turbulence="light", turbulence_model="book", correlation_length=correlation_length
+    )
     offsets = 20_000.0 * np.arange(n)  # far apart: 100 correlation lengths
     record = fly_straight(config, [altitude] * n, offsets, steps, dt, course_deg=30.0)
     course = math.radians(30.0)
@@ -76,7 +78,7 @@ def test_variance_does_not_depend_on_the_step(dt):
     so its variance scales with 1/T; the exact discretisation keeps σ² at any step.
     Ensemble of 20,000 independent drones after 40 steps (and at the first sample)."""
     n = 20_000
-    config = WindConfig(turbulence="moderate", correlation_length=0.0)
+    config = WindConfig(turbulence="moderate", turbulence_model="book", correlation_length=0.0)
     record = fly_straight(config, [50.0] * n, np.zeros(n), 40, dt)
     sigma = np.array(TURBULENCE_PARAMETERS["moderate"][0][:3])
     for k in (0, 39):
@@ -113,7 +115,9 @@ def test_same_seed_gives_bit_identical_wind():
 
 def test_turbulence_level_can_change_during_a_run():
     wind = Wind(
-        WindConfig(turbulence="light", correlation_length=0.0), 4000, np.random.default_rng(0)
+        WindConfig(turbulence="light", turbulence_model="book", correlation_length=0.0),
+        4000,
+        np.random.default_rng(0),
     )
     position = np.zeros((4000, 3))
     position[:, 2] = -50.0
@@ -124,3 +128,29 @@ def test_turbulence_level_can_change_during_a_run():
     np.testing.assert_allclose(gusts.std(axis=0), [3.18, 3.18, 2.1], rtol=0.05)
     wind.turbulence = "none"
     np.testing.assert_array_equal(wind.update(0.1, position, velocity), 0.0)
+
+
+def test_mil_f_8785c_low_altitude_check_values():
+    """Moderate (W₂₀ = 30 kt): σ_u 2.77 m/s, L_u 116 m, L_w 20 m at 20 m; σ_u 1.55 m/s at
+    300 m; σ_w = 0.1 W₂₀ at every low altitude; held below 10 ft."""
+    sigma_w = 0.1 * 30.0 * 0.514444
+    s_u, s_v, s_w, l_u, l_v, l_w = low_altitude_parameters(sigma_w, 20.0)
+    assert (s_u, l_u, l_w) == (pytest.approx(2.77, abs=0.01), pytest.approx(116.0, abs=0.5), 20.0)
+    assert s_v == s_u and l_v == l_u and s_w == pytest.approx(1.543, abs=1e-3)
+    assert low_altitude_parameters(sigma_w, 300.0)[0] == pytest.approx(1.55, abs=0.01)
+    assert low_altitude_parameters(sigma_w, 1.0) == low_altitude_parameters(sigma_w, 3.048)
+
+
+@pytest.mark.parametrize("altitude", [20.0, 300.0])
+def test_mil_f_8785c_is_the_default_and_its_variance_follows_altitude(altitude):
+    """An ensemble of 20,000 independent drones has σ of the low-altitude model at its
+    altitude, not the book's constant row."""
+    n = 20_000
+    config = WindConfig(turbulence="moderate", correlation_length=0.0)
+    assert config.turbulence_model == "mil-f-8785c"
+    record = fly_straight(config, [altitude] * n, np.zeros(n), 20, 0.05)
+    sigma = np.array(low_altitude_parameters(0.1 * 30.0 * 0.514444, altitude)[:3])
+    np.testing.assert_allclose(record[-1].std(axis=0), sigma, rtol=0.03)
+    # Between 1000 and 2000 ft both models blend into the same medium-altitude row.
+    high = fly_straight(config, [700.0] * n, np.zeros(n), 2, 0.05)
+    np.testing.assert_allclose(high[-1].std(axis=0), 3.0, rtol=0.03)

@@ -30,12 +30,24 @@ airspeed (the book's code omits the 1/√T scaling of the white noise). V_a is e
 drone's speed relative to the steady wind, floored at ``airspeed_floor`` for hovering
 quadcopters. The gust axes are the turbulence axes of MIL-HDBK-1797's low-altitude
 model: u along the horizontal air-relative flight path, v horizontal to its right, w
-down; they are rotated into NED for the output. σ and L come from the book's Table 4.1
-below 1000 ft (304.8 m) and its medium-altitude row above 2000 ft (609.6 m), linearly
-interpolated in between as MIL-F-8785C prescribes. The book has no ``severe`` row: it
-is 3 × light, the ratio of MIL-F-8785C's severe and light W₂₀ (45 and 15 kt) at low
-altitude and of the 10⁻⁵ and 10⁻² exceedance intensities at 2000 ft in MIL-HDBK-1797
-(15 and 5 ft/s).
+down; they are rotated into NED for the output.
+
+**σ and L** (``wind.turbulence_model``). ``mil-f-8785c`` (the default): below 1000 ft
+(304.8 m) MIL-F-8785C's low-altitude model, with h the altitude in feet (floored at
+10 ft, 3.05 m, where the model ends) and W₂₀ the wind at 20 ft (15, 30, 45 kt for
+light, moderate, severe):
+
+    σ_w = 0.1 W₂₀,   σ_u = σ_v = σ_w / (0.177 + 0.000823 h)^0.4,
+    L_w = h,          L_u = L_v = h / (0.177 + 0.000823 h)^1.2
+
+(moderate at 20 m: σ_u = 2.77 m/s, σ_w = 1.54 m/s, L_u = 116 m, L_w = 20 m; at 300 m:
+σ_u = 1.55 m/s). ``book``: the constant low-altitude rows of Beard & McLain's Table 4.1
+(σ_u 2.12, σ_w 1.4 m/s, L_u 200, L_w 50 m for moderate) at every altitude below 1000 ft,
+as before this switch existed. Both use the medium/high-altitude row above 2000 ft
+(609.6 m: σ 1.5, 3.0, 4.5 m/s, L 533 m) and interpolate linearly between 1000 and
+2000 ft as MIL-F-8785C prescribes. The book has no ``severe`` row: it is 3 × light, the
+ratio of MIL-F-8785C's severe and light W₂₀ at low altitude and of the 10⁻⁵ and 10⁻²
+exceedance intensities at 2000 ft in MIL-HDBK-1797 (15 and 5 ft/s).
 
 **Correlation in space.** Neighbouring drones feel similar gusts: the white noise that
 drives the filters is a Gaussian field in space, fresh at every step, with covariance
@@ -76,6 +88,24 @@ TURBULENCE_PARAMETERS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = 
     "severe": ((3.18, 3.18, 2.1, 200.0, 200.0, 50.0), (4.5, 4.5, 4.5, 533.0, 533.0, 533.0)),
 }
 """Dryden σ and L: Beard & McLain (2012) Table 4.1; ``severe`` = 3 × light (see above)."""
+
+KNOT = 0.514444  # m/s
+WIND_AT_20_FT = {"light": 15.0 * KNOT, "moderate": 30.0 * KNOT, "severe": 45.0 * KNOT}
+"""MIL-F-8785C's W₂₀ [m/s] of each turbulence level (low-altitude model)."""
+
+TURBULENCE_MODELS = ("mil-f-8785c", "book")
+
+
+def turbulence_table(level: str, model: str) -> np.ndarray:
+    """The table :func:`wind_loop` takes for ``level`` and ``model``: the book's low and
+    medium rows, and for ``mil-f-8785c`` a third row whose first entry is σ_w = 0.1 W₂₀."""
+    if model not in TURBULENCE_MODELS:
+        raise ValueError(f"turbulence model must be one of {', '.join(TURBULENCE_MODELS)}")
+    rows = [*TURBULENCE_PARAMETERS[level]]
+    if model == "mil-f-8785c":
+        rows.append((0.1 * WIND_AT_20_FT[level], 0.0, 0.0, 0.0, 0.0, 0.0))
+    return np.array(rows, dtype=np.float64)
+
 
 PROFILE_KINDS = {"uniform": 0, "power": 1, "log": 2}
 """The altitude profiles' codes in :func:`profile_factor`."""
@@ -141,16 +171,31 @@ def _lower_gamma_123(x):
 
 
 @kernel(inline="always")
+def low_altitude_parameters(sigma_w: float, altitude: float):
+    """MIL-F-8785C's low-altitude σ_u, σ_v, σ_w [m/s], L_u, L_v, L_w [m] at ``altitude`` [m]
+    (held between 10 and 1000 ft) for σ_w = 0.1 W₂₀ [m/s]."""
+    h = min(max(altitude, 3.048), LOW_ALTITUDE_MAX)
+    d = 0.177 + 0.000823 * (h / 0.3048)
+    s_u = sigma_w / d**0.4
+    l_u = h / d**1.2
+    return s_u, s_u, sigma_w, l_u, l_u, h
+
+
+@kernel(inline="always")
 def _band_parameters(table, altitude):
     """σ_u, σ_v, σ_w, L_u, L_v, L_w at ``altitude``: low band, medium band, linear between."""
     weight = (altitude - LOW_ALTITUDE_MAX) / (MEDIUM_ALTITUDE_MIN - LOW_ALTITUDE_MAX)
     weight = min(1.0, max(0.0, weight))
-    s_u = table[0, 0] + weight * (table[1, 0] - table[0, 0])
-    s_v = table[0, 1] + weight * (table[1, 1] - table[0, 1])
-    s_w = table[0, 2] + weight * (table[1, 2] - table[0, 2])
-    l_u = table[0, 3] + weight * (table[1, 3] - table[0, 3])
-    l_v = table[0, 4] + weight * (table[1, 4] - table[0, 4])
-    l_w = table[0, 5] + weight * (table[1, 5] - table[0, 5])
+    if table.shape[0] > 2:
+        low = low_altitude_parameters(table[2, 0], altitude)
+    else:
+        low = (table[0, 0], table[0, 1], table[0, 2], table[0, 3], table[0, 4], table[0, 5])
+    s_u = low[0] + weight * (table[1, 0] - low[0])
+    s_v = low[1] + weight * (table[1, 1] - low[1])
+    s_w = low[2] + weight * (table[1, 2] - low[2])
+    l_u = low[3] + weight * (table[1, 3] - low[3])
+    l_v = low[4] + weight * (table[1, 4] - low[4])
+    l_w = low[5] + weight * (table[1, 5] - low[5])
     return s_u, s_v, s_w, l_u, l_v, l_w
 
 
@@ -266,7 +311,7 @@ def wind_loop(
     ``position``, ``velocity``: (N, 3) NED [m], [m/s] over the ground; ``steady``: the
     reference steady wind NED [m/s]; ``profile``: (code, reference height [m], exponent,
     roughness [m]), see :func:`profile_factor`; ``levels``: steady and gust scales (1 =
-    100 %); ``table``: the (2, 6) rows of :data:`TURBULENCE_PARAMETERS`, (0, 6) without
+    100 %); ``table``: :func:`turbulence_table` ((2, 6) or (3, 6)), (0, 6) without
     turbulence; ``start``: draw ``xi`` from the stationary distribution; ``normals``,
     ``modes``, ``amplitudes``: this step's noise (see :func:`_noise`); ``gusts``: one row
     per gust (see :func:`_discrete_gusts`).

@@ -15,9 +15,10 @@ ground (h = −p_d):
 ``direction_deg`` is where the wind blows FROM, clockwise from north (the meteorological
 convention): 0° is a north wind, blowing south, w = speed · (−1, 0, 0); 270° blows east.
 
-**Turbulence** (``turbulence``, ``correlation_length``): Dryden shaping filters per drone
-(Beard & McLain 2012 §4.4, MIL-F-8785C), discretised exactly and driven by a random
-spectral noise field that correlates neighbouring drones as exp(−r/ℓ); the formulas, the
+**Turbulence** (``turbulence``, ``turbulence_model``, ``correlation_length``): Dryden
+filters per drone (Beard & McLain 2012 §4.4, MIL-F-8785C), discretised exactly and driven
+by a random spectral noise field that correlates neighbouring drones as exp(−r/ℓ); σ and
+L follow MIL-F-8785C's low-altitude model (or the book's table); the formulas, the
 parameters and their sources are in :mod:`aeroswarm.world.turbulence`.
 
 **Discrete gusts** (the 1-cosine gust of MIL-F-8785C): a 1-cosine pulse of amplitude A and length d,
@@ -41,6 +42,7 @@ from aeroswarm.world.turbulence import (
     dryden_psd,
     gust_correlation,
     profile_factor,
+    turbulence_table,
     wind_loop,
 )
 
@@ -111,6 +113,11 @@ class WindConfig(StrictModel):
     )
     altitude_profile: AltitudeProfile = Field(default_factory=AltitudeProfile)
     turbulence: Turbulence = Field("none", description="Dryden turbulence level")
+    turbulence_model: Literal["mil-f-8785c", "book"] = Field(
+        "mil-f-8785c",
+        description="σ and L below 1000 ft: mil-f-8785c (altitude-dependent low-altitude "
+        "model) | book (Beard & McLain's Table 4.1, constant)",
+    )
     correlation_length: float = quantity(
         200.0, "m", "gust correlation ℓ between drones, exp(−r/ℓ); 0 = independent", ge=0
     )
@@ -195,6 +202,7 @@ class Wind:
         self._starting = False
         self.level_pct = config.level_pct
         self.gust_level_pct = config.gust_level_pct
+        self._turbulence_model = config.turbulence_model
         self.turbulence = config.turbulence
         self._gusts = np.array([_gust_row(g) for g in config.gusts], dtype=np.float64)
         self._gusts = self._gusts.reshape(len(config.gusts), 6)
@@ -235,8 +243,9 @@ class Wind:
         if self._time is not None and value != "none" and self._table.size == 0:
             self._starting = True  # the states were not kept while turbulence was off
         self._turbulence = value
-        rows = TURBULENCE_PARAMETERS.get(value)
-        self._table = np.array(rows if rows else np.zeros((0, 6)), dtype=np.float64)
+        self._table = (
+            turbulence_table(value, self._turbulence_model) if value != "none" else np.zeros((0, 6))
+        )
 
     def add_gust(self, gust: Gust) -> None:
         """Add a discrete gust (its ``start_time`` may be now or later)."""
