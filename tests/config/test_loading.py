@@ -62,7 +62,10 @@ def test_show_prints_units():
 @pytest.mark.parametrize(
     ("sets", "message"),
     [
-        (["preset=banana"], "preset: must be one of 'swarmlab', 'crazyflie' or 'aerosonde'"),
+        (
+            ["preset=banana"],
+            "preset: must be one of 'swarmlab', 'crazyflie', 'hummingbird' or 'aerosonde'",
+        ),
         (["preset=aerosonde"], "preset: 'aerosonde' is not a quadcopter preset; use swarmlab"),
         (["duration=-1"], "duration: must be > 0 (got -1)"),
         (["autopilot=banana"], "autopilot: must be one of 'attitude', 'velocity', 'acceleration',"),

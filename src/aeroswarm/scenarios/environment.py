@@ -8,7 +8,9 @@ that land) and before the recorder:
   steady wind, turbulence or a gust: one wind field over the drones of all groups;
 * ``estimation`` (:mod:`aeroswarm.stages.estimation`), at ``sensors.gyro.rate_hz``, with
   ``estimation.enabled`` or ``use_estimates``;
-* ``battery`` (:mod:`aeroswarm.stages.battery`), at ``rates.command_hz``, with ``battery``.
+* ``battery`` (:mod:`aeroswarm.stages.battery`), at ``rates.command_hz``, with ``battery``;
+* ``downwash`` (:mod:`aeroswarm.stages.downwash`), at ``aero.downwash_hz``, for the
+  quadcopter groups with ``aero.downwash`` on.
 
 :func:`environment_summary` is their part of ``summary.json``.
 """
@@ -20,15 +22,16 @@ from typing import Any
 from aeroswarm.core.simulation import Simulation
 from aeroswarm.scenarios.schema import ScenarioConfig
 from aeroswarm.stages.battery import BatteryStage
+from aeroswarm.stages.downwash import DownwashStage, downwash_groups
 from aeroswarm.stages.estimation import EstimationStage
 from aeroswarm.stages.wind import WindStage, wind_is_set
 from aeroswarm.world.wind import Wind
 
-ENVIRONMENT_STAGES = ("wind", "estimation", "battery")
+ENVIRONMENT_STAGES = ("wind", "estimation", "battery", "downwash")
 
 
 def add_environment(sim: Simulation, config: ScenarioConfig) -> None:
-    """Add the wind, estimation and battery stages that ``config`` asks for."""
+    """Add the wind, estimation, battery and downwash stages that ``config`` asks for."""
     groups = list(sim.groups.values())
     if wind_is_set(config.wind):
         wind = Wind(config.wind, sim.drones, sim.rng.generator("wind"))
@@ -40,8 +43,13 @@ def add_environment(sim: Simulation, config: ScenarioConfig) -> None:
     if config.battery is not None:
         stage = BatteryStage(groups, config.battery, config.rates.command_hz)
         sim.add_stage(stage, rate_field="rates.command_hz")
+    jets = downwash_groups(groups)
+    if jets:
+        stage = DownwashStage(jets, jets[0].aero.downwash_hz, config.environment.air_density)
+        sim.add_stage(stage, rate_field="aero.downwash_hz")
 
 
 def environment_summary(sim: Simulation) -> dict[str, Any]:
-    """``wind``, ``estimation`` and ``battery`` sections of the summary (those that ran)."""
+    """``wind``, ``estimation``, ``battery``, ``downwash`` sections of the summary (those
+    that ran)."""
     return {name: sim.stage(name).summary() for name in ENVIRONMENT_STAGES if sim.has_stage(name)}

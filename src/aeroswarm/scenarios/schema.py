@@ -37,8 +37,10 @@ from aeroswarm.core.registry import one_of
 from aeroswarm.errors import ConfigError
 from aeroswarm.guidance.config import Goal, GuidanceConfig, PathSpec, RandomWaypoints, Waypoint
 from aeroswarm.io.recorder import AUTO_DRONES
+from aeroswarm.scenarios.aero_config import DownwashScenario, GroundEffectScenario
 from aeroswarm.scenarios.robustness_config import WindRobustnessConfig
 from aeroswarm.scenarios.types import SCENARIO_TYPES
+from aeroswarm.sensing.battery import BATTERY_PACKS
 from aeroswarm.sensing.config import BatteryConfig, EstimationConfig
 from aeroswarm.sensing.sensors import SensorsConfig
 from aeroswarm.stages.command import SquareWave
@@ -143,7 +145,8 @@ class ScenarioConfig(AssembledModel):
         "rk4", description="6-DOF integrator: rk4 | euler | reference (SciPy DOP853, quadcopters)"
     )
     preset: str = Field(
-        "swarmlab", description="vehicle preset: swarmlab | crazyflie (quadcopter), aerosonde"
+        "swarmlab",
+        description="vehicle preset: swarmlab | crazyflie | hummingbird (quadcopter), aerosonde",
     )
     autopilot: str = Field(
         "velocity",
@@ -165,7 +168,7 @@ class ScenarioConfig(AssembledModel):
         False, description="quadcopter autopilots fly on the estimates instead of the truth"
     )
     battery: BatteryConfig | None = Field(
-        None, description="a battery per drone; `battery=true` is SwarmLab's pack"
+        None, description="a battery per drone; `battery=true` is the preset's pack"
     )
     start: Start = Field(default_factory=Start)
     command: dict[str, SquareWave | float] | None = Field(
@@ -204,6 +207,12 @@ class ScenarioConfig(AssembledModel):
     robustness: WindRobustnessConfig | None = Field(
         None, description="wind-robustness: controllers, turbulence levels and tasks"
     )
+    downwash: DownwashScenario | None = Field(
+        None, description="downwash: the crossing (separation_m, crossing_speed, …)"
+    )
+    ground_effect: GroundEffectScenario | None = Field(
+        None, description="ground-effect: the hover heights"
+    )
     groups: list[GroupSpec] | None = Field(
         None,
         min_length=1,
@@ -236,6 +245,10 @@ class ScenarioConfig(AssembledModel):
             given = data.get(section.name) or {}
             if isinstance(given, dict):
                 data[section.name] = {**section.defaults(preset).model_dump(), **given}
+        battery = data.get("battery")
+        if preset in BATTERY_PACKS and (battery is True or isinstance(battery, dict)):
+            given = battery if isinstance(battery, dict) else {}
+            data["battery"] = {**BATTERY_PACKS[preset].model_dump(), **given}
         return data
 
     @field_validator("scenario")
@@ -263,7 +276,7 @@ class ScenarioConfig(AssembledModel):
     @field_validator("battery", mode="before")
     @classmethod
     def _battery_switch(cls, battery: Any) -> Any:
-        """``battery: true`` is SwarmLab's pack with the defaults, ``false`` none."""
+        """``battery: true`` is the preset's pack with the defaults, ``false`` none."""
         if battery is True:
             return {}
         return None if battery is False else battery

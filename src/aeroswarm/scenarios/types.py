@@ -41,6 +41,8 @@ for _name, _module in (
     ("path-planner", "aeroswarm.scenarios.guidance"),
     ("flocking", "aeroswarm.scenarios.flocking"),
     ("wind-robustness", "aeroswarm.scenarios.wind_robustness"),
+    ("downwash", "aeroswarm.scenarios.aero"),
+    ("ground-effect", "aeroswarm.scenarios.aero"),
 ):
     SCENARIO_TYPES.register(_name, _module)
 

@@ -20,6 +20,16 @@ Power drawn (what the caller passes in, one value per drone):
   V_in = V_max δ_t of the book's companion propulsion model the propeller speed grows
   about like δ_t and its shaft power like Ω³.
 
+Each quadcopter preset flies its own pack (:data:`BATTERY_PACKS`, picked by ``battery:
+true``): SwarmLab's 3S 1.2 Ah pack for ``swarmlab`` (and every preset without one of its
+own), the Crazyflie's 1S 250 mAh pack and the Hummingbird's 3S 2.1 Ah pack. Both are
+SwarmLab's discharge curve scaled: per-cell voltages (÷3 for one cell), the end-of-discharge
+rate B and the resistance with the capacity (B Q_f and R Q_f per cell kept), so only the
+capacity, the cell count and the drive differ. The Crazyflie's brushed coreless motors
+are taken at η = 0.35 with 0.3 W of avionics, which gives its published hover time of
+about 7 minutes (Bitcraze); the Hummingbird's brushless drive at SwarmLab's η = 0.7
+(about 21 minutes; AscTec quotes up to 20).
+
 The charge is integrated with explicit Euler, dQ = i dt/3600. A pack is *empty* (and
 stays so, delivering no current) once Q reaches Q_f or the loaded voltage falls to
 ``cutoff_voltage``; :attr:`Battery.endurance` is the time left at the present current.
@@ -45,6 +55,32 @@ class BatteryParameters(StrictModel):
     cutoff_voltage: float = quantity(9.0, "V", "loaded voltage at which the pack is empty", ge=0)
     efficiency: float = quantity(0.7, "-", "motor and speed-controller efficiency η", gt=0, le=1)
     avionics_power: float = quantity(2.0, "W", "power of everything but the motors", ge=0)
+
+
+def scaled_pack(cells: int, capacity: float, **drive: float) -> BatteryParameters:
+    """SwarmLab's pack scaled to ``cells`` cells in series and ``capacity`` [Ah] (see above),
+    with the ``drive`` fields (``efficiency``, ``avionics_power``) given."""
+    base = BatteryParameters()
+    volts, size = cells / 3.0, base.capacity / capacity
+    return BatteryParameters(
+        e0=base.e0 * volts,
+        e1=base.e1 * volts,
+        e2=base.e2 * volts,
+        exponential_amplitude=base.exponential_amplitude * volts,
+        exponential_rate=base.exponential_rate * size,
+        capacity=capacity,
+        resistance=base.resistance * volts * size,
+        cutoff_voltage=base.cutoff_voltage * volts,
+        **drive,
+    )
+
+
+BATTERY_PACKS: dict[str, BatteryParameters] = {
+    "swarmlab": BatteryParameters(),
+    "crazyflie": scaled_pack(1, 0.25, efficiency=0.35, avionics_power=0.3),
+    "hummingbird": scaled_pack(3, 2.1),
+}
+"""Each vehicle preset's pack, by preset name (a preset not listed flies SwarmLab's)."""
 
 
 class Battery:

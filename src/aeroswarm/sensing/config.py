@@ -5,7 +5,7 @@ their own module; these two sections pick the estimators and the battery::
 
     estimation: {enabled: true}          # record the estimates beside the truth
     use_estimates: true                  # quadcopter autopilots fly on them
-    battery: true                        # SwarmLab's pack, drones land when it is low
+    battery: true                        # the preset's pack, drones land when it is low
     battery: {capacity: 0.5, land_at_charge: 0.1}
 """
 
@@ -43,7 +43,7 @@ class EstimationConfig(StrictModel):
 
 
 class BatteryConfig(BatteryParameters):
-    """A battery per drone (SwarmLab's pack by default) and what happens when it runs low.
+    """A battery per drone (the preset's pack by default) and what happens when it runs low.
 
     Integrated at ``rates.command_hz``, where it also overrides the commands of the
     drones that are landing.

@@ -10,7 +10,9 @@ they are at ``battery.descent_speed`` until they touch down, commanded by their 
 adapter (quadcopters in the velocity, acceleration, position and attitude modes;
 aircraft in course mode glide down along their course). Each group records
 ``battery/state_of_charge``, ``battery/voltage`` [V] and ``battery/current`` [A]. Point
-masses and fast aircraft have no power model and no battery.
+masses and fast aircraft have no power model and no battery. After each discharge step
+the limit registered for the group's class (:data:`SUPPLY_LIMITS`) reads the loaded
+voltage: with ``aero.battery_sag`` the quadcopters' rotor-speed limit follows it.
 """
 
 from __future__ import annotations
@@ -49,6 +51,20 @@ POWER_MODELS: ClassRegistry[PowerModel] = ClassRegistry(
 ``POWER_MODELS.register(MyGroup, my_power)`` gives a kind of your own a battery."""
 
 
+def _rotor_sag(group: QuadcopterGroup, voltage: np.ndarray, config: BatteryConfig) -> None:
+    """``aero.battery_sag``: ω_max(V) = ω_max V/e₀ (:mod:`~aeroswarm.vehicles.quadcopter.aero`)."""
+    if group.aero.battery_sag:
+        share = np.clip(voltage / config.e0, 0.0, 1.0)
+        group.physics["rotor_max_speed"] = group.nominal_rotor_max_speed * share
+
+
+SUPPLY_LIMITS: ClassRegistry[Callable[[Any, np.ndarray, BatteryConfig], None]] = ClassRegistry(
+    {QuadcopterGroup: _rotor_sag}
+)
+"""What the pack's loaded voltage (N,) [V] limits in a group of each class, applied after
+every discharge step: ``limit(group, voltage, config)``."""
+
+
 class GroupBattery:
     """The packs of one group, the power they feed and the landing they command."""
 
@@ -59,6 +75,7 @@ class GroupBattery:
         self.config = config
         self.adapter = adapter
         self._power = power
+        self._limit = SUPPLY_LIMITS.lookup(group)
         self.pack = Battery(config, group.n)
         self.state_of_charge = np.ones(group.n)
         self.landing = np.zeros(group.n, dtype=bool)
@@ -80,6 +97,8 @@ class GroupBattery:
     def discharge(self, time: float, dt: float) -> None:
         was_empty = self.pack.empty.copy()
         self.pack.discharge(dt, power=self.power())
+        if self._limit is not None:
+            self._limit(self.group, self.pack.voltage, self.config)
         self.energy_wh += self.pack.voltage * self.pack.current * dt / 3600.0
         self.elapsed += dt
         self.state_of_charge[:] = self.pack.state_of_charge

@@ -11,6 +11,8 @@ Equations (Beard & McLain 2012 ch. 3, written with a quaternion and NED velocity
 
 * ṗ = v
 * m v̇ = −R(q) e₃ Σ k_T Ω² + m g e₃ − ½ ρ S ‖v_a‖ v_a,   v_a = v − wind
+  (plus the rotor drag, ground effect and downwash of :mod:`~aeroswarm.vehicles.
+  quadcopter.aero` where the ``aero`` section switches them on)
 * q̇ = ½ q ⊗ (0, ω)
 * J ω̇ = τ − ω × (J ω + h_r e₃), τ from rotor thrusts and drag torques,
   h_r = J_r Σ sᵢ Ωᵢ the rotors' angular momentum (gyroscopic torque)
@@ -29,6 +31,12 @@ import numpy as np
 from aeroswarm.core import integrators
 from aeroswarm.core.kernel import kernel
 from aeroswarm.core.status import lift_off, touch_ground
+from aeroswarm.vehicles.quadcopter.aero import (
+    DOWNWASH,
+    GROUND_EFFECT,
+    ROTOR_DRAG,
+    ground_effect_ratio,
+)
 from aeroswarm.vehicles.rigid_body import (
     ANGULAR_VELOCITY,
     POSITION,
@@ -90,10 +98,17 @@ def derivative(
     wind_d: float,
     dx: np.ndarray,
 ) -> None:
-    """Time derivative ``dx`` of the packed state ``x`` of a drone with record ``params``."""
+    """Time derivative ``dx`` of the packed state ``x`` of a drone with record ``params``.
+
+    The effects of :mod:`~aeroswarm.vehicles.quadcopter.aero` switched on in
+    ``params.aero`` add their terms (rotor drag, ground effect, downwash)."""
     k_thrust = params.thrust_coefficient
     k_torque = params.torque_coefficient
     rotor_rate = params.rotor_rate
+    aero = params.aero
+    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_matrix(qw, qx, qy, qz)
+    ground_effect = aero & GROUND_EFFECT != 0
     thrust = 0.0
     roll_torque = 0.0
     pitch_torque = 0.0
@@ -102,6 +117,9 @@ def derivative(
     for j in range(4):
         speed = x[ROTOR_SPEED + j]
         rotor_thrust = k_thrust * speed * speed
+        if ground_effect:
+            hub_down = x[POSITION + 2] + r20 * params.rotor_x[j] + r21 * params.rotor_y[j]
+            rotor_thrust *= ground_effect_ratio(-hub_down, params.rotor_radius)
         thrust += rotor_thrust
         roll_torque -= params.rotor_y[j] * rotor_thrust
         pitch_torque += params.rotor_x[j] * rotor_thrust
@@ -111,24 +129,39 @@ def derivative(
         dx[ROTOR_SPEED + j] = (rotor_speed_command[j] - speed) * rotor_rate
     rotor_momentum *= params.rotor_inertia
 
-    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
-    _, _, r02, _, _, r12, _, _, r22 = rotation_matrix(qw, qx, qy, qz)
     air_n = x[VELOCITY] - wind_n
     air_e = x[VELOCITY + 1] - wind_e
     air_d = x[VELOCITY + 2] - wind_d
+    if aero & DOWNWASH != 0:
+        air_n -= params.downwash_ned[0]
+        air_e -= params.downwash_ned[1]
+        air_d -= params.downwash_ned[2]
     drag = (
         0.5
         * air_density
         * params.drag_area
         * math.sqrt(air_n * air_n + air_e * air_e + air_d * air_d)
     )
+    force_n = -thrust * r02 - drag * air_n
+    force_e = -thrust * r12 - drag * air_e
+    force_d = -thrust * r22 - drag * air_d
+    if aero & ROTOR_DRAG != 0:  # f_b = −ΣΩ diag(k_d, k_d, k_z) Rᵀ v_a, into NED
+        speed_sum = x[ROTOR_SPEED] + x[ROTOR_SPEED + 1] + x[ROTOR_SPEED + 2] + x[ROTOR_SPEED + 3]
+        in_plane = speed_sum * params.rotor_drag[0]
+        axial = speed_sum * params.rotor_drag[1]
+        f_x = -in_plane * (r00 * air_n + r10 * air_e + r20 * air_d)
+        f_y = -in_plane * (r01 * air_n + r11 * air_e + r21 * air_d)
+        f_z = -axial * (r02 * air_n + r12 * air_e + r22 * air_d)
+        force_n += r00 * f_x + r01 * f_y + r02 * f_z
+        force_e += r10 * f_x + r11 * f_y + r12 * f_z
+        force_d += r20 * f_x + r21 * f_y + r22 * f_z
     inverse_mass = params.inverse_mass
     dx[POSITION] = x[VELOCITY]
     dx[POSITION + 1] = x[VELOCITY + 1]
     dx[POSITION + 2] = x[VELOCITY + 2]
-    dx[VELOCITY] = (-thrust * r02 - drag * air_n) * inverse_mass
-    dx[VELOCITY + 1] = (-thrust * r12 - drag * air_e) * inverse_mass
-    dx[VELOCITY + 2] = (-thrust * r22 - drag * air_d) * inverse_mass + gravity
+    dx[VELOCITY] = force_n * inverse_mass
+    dx[VELOCITY + 1] = force_e * inverse_mass
+    dx[VELOCITY + 2] = force_d * inverse_mass + gravity
 
     p, q, r = x[ANGULAR_VELOCITY], x[ANGULAR_VELOCITY + 1], x[ANGULAR_VELOCITY + 2]
     (

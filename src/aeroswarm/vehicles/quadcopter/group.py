@@ -22,6 +22,7 @@ import numpy as np
 from aeroswarm.core.status import Status
 from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles.group import ControlledGroup
+from aeroswarm.vehicles.quadcopter.aero import AeroConfig
 from aeroswarm.vehicles.quadcopter.dynamics import EULER, RK4, QuadcopterState
 from aeroswarm.vehicles.quadcopter.parameters import QuadcopterParameters, physics_records
 from aeroswarm.vehicles.quadcopter.reference import advance_reference
@@ -70,6 +71,15 @@ class QuadcopterGroup(ControlledGroup):
         the body drag with it); False: none (the wind is then an unmeasured
         disturbance)."""
         self._tick = tick_kernel(controller.bind, controller.step)
+        self.aero = AeroConfig()
+        self.nominal_rotor_max_speed = self.physics["rotor_max_speed"].copy()
+        """ω_max [rad/s] at a full pack (``aero.battery_sag`` lowers the record's)."""
+
+    def use_aero(self, aero: AeroConfig) -> None:
+        """Switch the aerodynamic effects of ``aero`` on (and the others off)."""
+        self.aero = aero
+        self.physics["aero"] = aero.flags
+        self.physics["downwash_ned"] = 0.0
 
     @property
     def limits(self) -> np.ndarray:

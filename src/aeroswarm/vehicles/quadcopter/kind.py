@@ -12,6 +12,7 @@ from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles.adapters import HoverAdapter
 from aeroswarm.vehicles.kinds import GroupSetup, VehicleKind, VehicleModel
 from aeroswarm.vehicles.point_mass import HOVER_DEFAULTS, POINT_MASS_MODEL
+from aeroswarm.vehicles.quadcopter.aero import AeroConfig
 from aeroswarm.vehicles.quadcopter.group import QuadcopterGroup
 from aeroswarm.vehicles.quadcopter.parameters import QUADCOPTER_PRESETS, QuadcopterParameters
 
@@ -22,17 +23,22 @@ QUADCOPTER_SECTION = Section(
     "quadcopter", QuadcopterParameters, "quadcopter parameters (mass, inertia, rotors, drag)",
     presets=QUADCOPTER_PRESETS,
 )  # fmt: skip
+AERO_SECTION = Section(
+    "aero", AeroConfig, "aerodynamic effects: rotor drag, ground effect, downwash, battery sag"
+)
 
 
 def build_quadcopters(setup: GroupSetup) -> QuadcopterGroup:
     """The 6-DOF group of a configuration, flown by the controller its autopilot built."""
     if setup.controller is None:
         raise ConfigError(f"autopilot: {setup.autopilot!r} needs a quadcopter controller")
-    return QuadcopterGroup(
+    group = QuadcopterGroup(
         setup.name, setup.drones, setup.section("quadcopter"), setup.controller,
         integrator=setup.integrator, physics_hz=setup.physics_hz, gravity=setup.gravity,
         air_density=setup.air_density,
     )  # fmt: skip
+    group.use_aero(setup.sections.get("aero") or AeroConfig())
+    return group
 
 
 QUADCOPTER = VehicleKind(
@@ -41,7 +47,7 @@ QUADCOPTER = VehicleKind(
         "realistic": VehicleModel(
             group_name="quadcopters",
             label="quadcopters",
-            sections=(QUADCOPTER_SECTION,),
+            sections=(QUADCOPTER_SECTION, AERO_SECTION),
             modes={},
             build=build_quadcopters,
             plant=PLANT,

@@ -6,8 +6,19 @@ Sources (docs/references.md):
   Luukkonen (2011) set rescaled: 0.296 kg, "+" layout, quadratic drag with S = 0.08 m².
   SwarmLab has no motor model; the 20 ms rotor time constant is ours (typical of
   motors of that size) and can be set to 0 for instant rotors.
-* ``crazyflie`` — the Crazyflie 2.x set of SwarmLab's crazyflie branch (25 g, "x"
-  layout); the 5 ms rotor time constant is the one RotorPy uses for its Crazyflie.
+* ``crazyflie`` — the Crazyflie 2.x from Förster's system identification (Förster 2015):
+  27 g, motors 46 mm from the centre in the "x" layout (a 32.5 mm roll and pitch lever),
+  his inertia, k_Q/k_T = 0.005965 m and rotor-drag coefficients; k_T = 2.1e-8
+  N/(rad/s)² from Bitcraze's thrust-vs-speed measurements (RotorPy: 2.3e-8), so that it
+  hovers at about 1,780 rad/s; 45 mm propellers; top speed 2,500 rad/s and the 5 ms
+  rotor time constant as in RotorPy's Crazyflie (Folk et al. 2023).
+* ``hummingbird`` — the AscTec Hummingbird of RotorS (Furrer et al. 2016): 0.716 kg
+  (body and rotors), "+" layout, arm 0.17 m, 8" propellers, k_T 8.54858e-6, k_Q/k_T
+  0.016 m, top speed 838 rad/s, in-plane rotor drag 8.06428e-5 per rotor, rotor time
+  constant 12.5 ms (RotorS's spin-up value).
+
+``swarmlab`` has no rotor-drag or propeller data in SwarmLab: its rotor radius (0.1 m) is
+assumed, its in-plane rotor drag is the Hummingbird's per newton of hover thrust.
 
 Rotor numbering runs clockwise seen from above, starting at the front ("+") or
 front-right ("x") arm; rotor 1 spins clockwise seen from above (about body +z, down).
@@ -52,6 +63,13 @@ class QuadcopterParameters(StrictModel):
     drag_area: float = quantity(
         0.08, "m^2", "quadratic body drag F = -½ ρ S |v_a| v_a (S includes C_D)", ge=0
     )
+    rotor_radius: float = quantity(0.1, "m", "propeller radius (ground effect, downwash)", gt=0)
+    rotor_drag: tuple[float, float] = Field(
+        (3.06e-5, 0.0),
+        description="aero.rotor_drag coefficients (in-plane k_d, axial k_z): body force "
+        "-(k_d v_x, k_d v_y, k_z v_z) Σ Ω on the air-relative body velocity",
+        json_schema_extra={"unit": "N/((m/s) (rad/s))"},
+    )
     crash_speed: float = quantity(
         3.0, "m/s", "ground impact speed above which a touch-down is a crash", gt=0
     )
@@ -70,17 +88,34 @@ class QuadcopterParameters(StrictModel):
 QUADCOPTER_PRESETS: dict[str, QuadcopterParameters] = {
     "swarmlab": QuadcopterParameters(),
     "crazyflie": QuadcopterParameters(
-        mass=0.025,
+        mass=0.027,
         inertia=(1.657e-5, 1.666e-5, 2.926e-5),
-        arm_length=0.0325,
+        arm_length=0.046,
         layout="x",
-        thrust_coefficient=1.2819e-8,
-        torque_coefficient=0.005965 * 1.2819e-8,
-        rotor_max_speed=3052.0,
+        thrust_coefficient=2.1e-8,
+        torque_coefficient=0.005965 * 2.1e-8,
+        rotor_max_speed=2500.0,
         rotor_time_constant=0.005,
         rotor_inertia=0.0,
         drag_area=0.0008,
         crash_speed=3.0,
+        rotor_radius=0.0225,
+        rotor_drag=(10.2506e-7, 7.4898e-7),
+    ),
+    "hummingbird": QuadcopterParameters(
+        mass=0.716,
+        inertia=(0.007, 0.007, 0.012),
+        arm_length=0.17,
+        layout="+",
+        thrust_coefficient=8.54858e-6,
+        torque_coefficient=0.016 * 8.54858e-6,
+        rotor_max_speed=838.0,
+        rotor_time_constant=0.0125,
+        rotor_inertia=0.0,
+        drag_area=0.02,
+        crash_speed=3.0,
+        rotor_radius=0.1,
+        rotor_drag=(8.06428e-5, 0.0),
     ),
 }
 
@@ -119,6 +154,10 @@ PHYSICS_DTYPE = np.dtype(
         ("rotor_inertia", np.float64),  # kg m²
         ("drag_area", np.float64),  # m²
         ("crash_speed", np.float64),  # m/s
+        ("rotor_radius", np.float64),  # m
+        ("rotor_drag", np.float64, (2,)),  # N/((m/s)(rad/s)), in-plane k_d and axial k_z
+        ("aero", np.int64),  # bit flags of the aero effects on (aero.py), 0: none
+        ("downwash_ned", np.float64, (3,)),  # m/s, the other drones' jets here (downwash)
         ("rotor_x", np.float64, (4,)),  # m, rotor positions in the body frame
         ("rotor_y", np.float64, (4,)),  # m
         ("rotor_spin", np.float64, (4,)),  # ±1, spin direction about body +z
@@ -147,6 +186,8 @@ def physics_records(parameters: QuadcopterParameters, n: int) -> np.ndarray:
         "rotor_inertia",
         "drag_area",
         "crash_speed",
+        "rotor_radius",
+        "rotor_drag",
     ):
         records[name] = getattr(parameters, name)
     records["rotor_x"], records["rotor_y"], records["rotor_spin"] = rotor_x, rotor_y, spin
