@@ -105,10 +105,6 @@ def derivative(
     k_thrust = params.thrust_coefficient
     k_torque = params.torque_coefficient
     rotor_rate = params.rotor_rate
-    aero = params.aero
-    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_matrix(qw, qx, qy, qz)
-    ground_effect = aero & GROUND_EFFECT != 0
     thrust = 0.0
     roll_torque = 0.0
     pitch_torque = 0.0
@@ -117,9 +113,6 @@ def derivative(
     for j in range(4):
         speed = x[ROTOR_SPEED + j]
         rotor_thrust = k_thrust * speed * speed
-        if ground_effect:
-            hub_down = x[POSITION + 2] + r20 * params.rotor_x[j] + r21 * params.rotor_y[j]
-            rotor_thrust *= ground_effect_ratio(-hub_down, params.rotor_radius)
         thrust += rotor_thrust
         roll_torque -= params.rotor_y[j] * rotor_thrust
         pitch_torque += params.rotor_x[j] * rotor_thrust
@@ -129,39 +122,40 @@ def derivative(
         dx[ROTOR_SPEED + j] = (rotor_speed_command[j] - speed) * rotor_rate
     rotor_momentum *= params.rotor_inertia
 
+    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
+    _, _, r02, _, _, r12, _, _, r22 = rotation_matrix(qw, qx, qy, qz)
     air_n = x[VELOCITY] - wind_n
     air_e = x[VELOCITY + 1] - wind_e
     air_d = x[VELOCITY + 2] - wind_d
-    if aero & DOWNWASH != 0:
-        air_n -= params.downwash_ned[0]
-        air_e -= params.downwash_ned[1]
-        air_d -= params.downwash_ned[2]
+    aero = params.aero
+    if aero != 0:  # the downwash in the air, the ground under the rotors
+        if aero & DOWNWASH != 0:
+            air_n -= params.downwash_ned[0]
+            air_e -= params.downwash_ned[1]
+            air_d -= params.downwash_ned[2]
+        if aero & GROUND_EFFECT != 0:
+            more_thrust, more_roll, more_pitch = ground_effect_terms(x, params)
+            thrust += more_thrust
+            roll_torque += more_roll
+            pitch_torque += more_pitch
     drag = (
         0.5
         * air_density
         * params.drag_area
         * math.sqrt(air_n * air_n + air_e * air_e + air_d * air_d)
     )
-    force_n = -thrust * r02 - drag * air_n
-    force_e = -thrust * r12 - drag * air_e
-    force_d = -thrust * r22 - drag * air_d
-    if aero & ROTOR_DRAG != 0:  # f_b = −ΣΩ diag(k_d, k_d, k_z) Rᵀ v_a, into NED
-        speed_sum = x[ROTOR_SPEED] + x[ROTOR_SPEED + 1] + x[ROTOR_SPEED + 2] + x[ROTOR_SPEED + 3]
-        in_plane = speed_sum * params.rotor_drag[0]
-        axial = speed_sum * params.rotor_drag[1]
-        f_x = -in_plane * (r00 * air_n + r10 * air_e + r20 * air_d)
-        f_y = -in_plane * (r01 * air_n + r11 * air_e + r21 * air_d)
-        f_z = -axial * (r02 * air_n + r12 * air_e + r22 * air_d)
-        force_n += r00 * f_x + r01 * f_y + r02 * f_z
-        force_e += r10 * f_x + r11 * f_y + r12 * f_z
-        force_d += r20 * f_x + r21 * f_y + r22 * f_z
     inverse_mass = params.inverse_mass
     dx[POSITION] = x[VELOCITY]
     dx[POSITION + 1] = x[VELOCITY + 1]
     dx[POSITION + 2] = x[VELOCITY + 2]
-    dx[VELOCITY] = force_n * inverse_mass
-    dx[VELOCITY + 1] = force_e * inverse_mass
-    dx[VELOCITY + 2] = force_d * inverse_mass + gravity
+    dx[VELOCITY] = (-thrust * r02 - drag * air_n) * inverse_mass
+    dx[VELOCITY + 1] = (-thrust * r12 - drag * air_e) * inverse_mass
+    dx[VELOCITY + 2] = (-thrust * r22 - drag * air_d) * inverse_mass + gravity
+    if aero & ROTOR_DRAG != 0:
+        f_n, f_e, f_d = rotor_drag_force(x, params, air_n, air_e, air_d)
+        dx[VELOCITY] += f_n * inverse_mass
+        dx[VELOCITY + 1] += f_e * inverse_mass
+        dx[VELOCITY + 2] += f_d * inverse_mass
 
     p, q, r = x[ANGULAR_VELOCITY], x[ANGULAR_VELOCITY + 1], x[ANGULAR_VELOCITY + 2]
     (
@@ -183,6 +177,45 @@ def derivative(
         pitch_torque + p * rotor_momentum,
         yaw_torque,
         params.inertia_gammas,
+    )
+
+
+@kernel(inline="always")
+def ground_effect_terms(x: np.ndarray, params) -> tuple[float, float, float]:
+    """Extra thrust [N], roll and pitch torque [N m] of the rotors in ground effect: each
+    rotor's thrust times (T/T∞ − 1) at its hub height (:mod:`~aeroswarm.vehicles.
+    quadcopter.aero`)."""
+    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
+    _, _, _, _, _, _, r20, r21, _ = rotation_matrix(qw, qx, qy, qz)
+    thrust = roll = pitch = 0.0
+    for j in range(4):
+        speed = x[ROTOR_SPEED + j]
+        hub_down = x[POSITION + 2] + r20 * params.rotor_x[j] + r21 * params.rotor_y[j]
+        ratio = ground_effect_ratio(-hub_down, params.rotor_radius)
+        extra = params.thrust_coefficient * speed * speed * (ratio - 1.0)
+        thrust += extra
+        roll -= params.rotor_y[j] * extra
+        pitch += params.rotor_x[j] * extra
+    return thrust, roll, pitch
+
+
+@kernel(inline="always")
+def rotor_drag_force(
+    x: np.ndarray, params, air_n: float, air_e: float, air_d: float
+) -> tuple[float, float, float]:
+    """Rotor drag [N] in NED: f_b = −(Σ Ωᵢ) diag(k_d, k_d, k_z) Rᵀ v_a, rotated back."""
+    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_matrix(qw, qx, qy, qz)
+    speed_sum = x[ROTOR_SPEED] + x[ROTOR_SPEED + 1] + x[ROTOR_SPEED + 2] + x[ROTOR_SPEED + 3]
+    in_plane = speed_sum * params.rotor_drag[0]
+    axial = speed_sum * params.rotor_drag[1]
+    f_x = -in_plane * (r00 * air_n + r10 * air_e + r20 * air_d)
+    f_y = -in_plane * (r01 * air_n + r11 * air_e + r21 * air_d)
+    f_z = -axial * (r02 * air_n + r12 * air_e + r22 * air_d)
+    return (
+        r00 * f_x + r01 * f_y + r02 * f_z,
+        r10 * f_x + r11 * f_y + r12 * f_z,
+        r20 * f_x + r21 * f_y + r22 * f_z,
     )
 
 
