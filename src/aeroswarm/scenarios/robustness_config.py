@@ -33,9 +33,12 @@ class WindRobustnessConfig(StrictModel):
         min_length=1,
     )
     wind: WindConfig = Field(
-        default_factory=lambda: WindConfig(correlation_length=0.0, airspeed_floor=5.0),
+        default_factory=lambda: WindConfig(
+            correlation_length=0.0, airspeed_floor=5.0, turbulence_model="book"
+        ),
         description="steady wind and gusts of every case; its turbulence is set per level "
-        "(default: independent turbulence for every drone, Dryden filters at ≥ 5 m/s)",
+        "(default: independent turbulence for every drone, Dryden filters at ≥ 5 m/s, the "
+        "book's Table 4.1 that the documented results were run with)",
     )
     drones_per_case: int = quantity(8, "-", "drones per controller, level and task", ge=1, le=1000)
     spacing: float = quantity(10.0, "m", "distance between neighbouring drones", gt=0)

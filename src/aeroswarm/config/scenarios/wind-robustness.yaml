@@ -30,4 +30,3 @@ robustness:
   velocity_step: 2.0
   step_time: 2.0
   settle_time: 2.0
-  wind: {turbulence_model: book}
