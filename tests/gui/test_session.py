@@ -32,6 +32,7 @@ def fast_flock(**changes) -> SetupChoices:
         ({"scenario": "wind-tunnel"}, "scenario"),
         ({"duration": -1.0}, "duration"),
         ({"turbulence": "storm"}, "wind.turbulence"),
+        ({"aero": "some"}, "aero"),
         ({"vehicle": "fixed-wing", "autopilot": "position"}, "autopilot"),
     ],
 )
@@ -138,3 +139,10 @@ def test_controls_that_do_not_apply_say_why(tmp_path):
         session.set_speed_factor(0.0)
     session.stop()
     assert session.result is not None
+
+
+def test_the_aero_choice_switches_every_effect_of_the_quadcopters():
+    choices = SetupChoices(scenario="controller", drones=2, aero="all")
+    aero = choices.config().aero
+    assert aero.rotor_drag and aero.ground_effect and aero.downwash and aero.battery_sag
+    assert SetupChoices(scenario="controller", drones=2).config().aero.flags == 0

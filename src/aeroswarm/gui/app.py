@@ -119,6 +119,9 @@ class GuiApp:
                     ("none", "light", "moderate", "severe"),
                     initial_value=defaults.turbulence,
                 ),
+                "aero": gui.add_dropdown(
+                    "Aerodynamics (aero.*)", ("default", "none", "all"), initial_value="default"
+                ),
                 "seed": gui.add_number("Seed", defaults.seed, step=1, **bounds("seed")),
             }
             self.start_button = gui.add_button("Start", color="green")

@@ -95,6 +95,7 @@ class SetupChoices:
     duration: float = 60.0
     wind_speed: float = 0.0
     turbulence: str = "none"
+    aero: str = "default"  # quadcopters' aero.* effects: default (the scenario's), none, all
     seed: int = 0
 
     @classmethod
@@ -141,7 +142,7 @@ class SetupChoices:
         keys["duration"] = float(self.duration)
         if (self.wind_speed, self.turbulence) != (base.wind_speed, base.turbulence):
             keys["wind"] = {"speed": float(self.wind_speed), "turbulence": self.turbulence}
-        for name in ("vehicle", "autopilot", "fidelity"):
+        for name in ("vehicle", "autopilot", "fidelity", "aero"):
             if getattr(self, name) != "default":
                 keys[name] = getattr(self, name)
         for name in ("path_type", "planner", "algorithm"):
