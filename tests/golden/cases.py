@@ -140,6 +140,8 @@ CASES: dict[str, tuple[str, ...]] = {
     "path-planner": ("path-planner", "duration=60"),
     "path-planner-fixed-wing": ("path-planner", "vehicle=fixed-wing", "duration=100"),
     "wind-robustness": ("wind-robustness", "robustness.drones_per_case=2", "duration=6"),
+    "downwash": ("downwash", "duration=6", "downwash.half_length=1.0"),
+    "ground-effect": ("ground-effect", "duration=3"),
 }
 """Case name → scenario and ``--set`` keys (each run also gets ``plots=false``)."""
 
