@@ -162,7 +162,7 @@ def run_benchmarks(
             obstacles="none",
         ),
         lambda: _time_engine(
-            "flocking, realistic quadcopters, aero: all (downwash at 100 Hz included)",
+            "flocking, realistic quadcopters, aero: all (downwash at 20 Hz included)",
             big,
             0.5 * scale,
             "flocking",

@@ -26,7 +26,7 @@ def test_downwash_dips_the_lower_drone_as_the_model_predicts():
     sets = ("duration=6", "downwash.half_length=1.0")
     result = summary("downwash", *sets)["downwash"]
     assert result["peak_downwash_m_s"] == pytest.approx(result["predicted_downwash_m_s"], rel=0.05)
-    assert 0.005 < result["altitude_dip_m"]
+    assert result["altitude_dip_m"] > 0.005
     assert result["altitude_dip_m"] == pytest.approx(result["predicted_dip_m"], rel=0.5)
     calm = summary("downwash", *sets, "aero.downwash=false")["downwash"]
     assert calm["altitude_dip_m"] < 0.1 * result["altitude_dip_m"]

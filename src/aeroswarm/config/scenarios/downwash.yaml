@@ -14,7 +14,7 @@ integrator: rk4
 autopilot: position
 duration: 12.0
 start: {altitude: 2.0}
-aero: {downwash: true, rotor_drag: true}
+aero: {downwash: true, rotor_drag: true, downwash_hz: 100}
 downwash: {separation_m: 0.3, crossing_speed: 0.5, half_length: 2.0, start_time: 1.0}
 rates:
   physics_hz: 500

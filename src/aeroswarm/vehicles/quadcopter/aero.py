@@ -68,7 +68,9 @@ class AeroConfig(StrictModel):
     downwash_range: float = quantity(
         2.0, "m", "how far below a drone its downwash is applied (neighbour radius)", gt=0
     )
-    downwash_hz: float = quantity(100.0, "Hz", "update rate of the downwash", gt=0)
+    downwash_hz: float = quantity(
+        20.0, "Hz", "update rate of the downwash (20: a flock's rate, no extra kernel calls)", gt=0
+    )
 
     @model_validator(mode="before")
     @classmethod
