@@ -11,6 +11,8 @@ Equations (Beard & McLain 2012 ch. 3, written with a quaternion and NED velocity
 
 * ṗ = v
 * m v̇ = −R(q) e₃ Σ k_T Ω² + m g e₃ − ½ ρ S ‖v_a‖ v_a,   v_a = v − wind
+  (plus the rotor drag, ground effect and downwash of :mod:`~aeroswarm.vehicles.
+  quadcopter.aero` where the ``aero`` section switches them on)
 * q̇ = ½ q ⊗ (0, ω)
 * J ω̇ = τ − ω × (J ω + h_r e₃), τ from rotor thrusts and drag torques,
   h_r = J_r Σ sᵢ Ωᵢ the rotors' angular momentum (gyroscopic torque)
@@ -29,6 +31,12 @@ import numpy as np
 from aeroswarm.core import integrators
 from aeroswarm.core.kernel import kernel
 from aeroswarm.core.status import lift_off, touch_ground
+from aeroswarm.vehicles.quadcopter.aero import (
+    DOWNWASH,
+    GROUND_EFFECT,
+    ROTOR_DRAG,
+    ground_effect_ratio,
+)
 from aeroswarm.vehicles.rigid_body import (
     ANGULAR_VELOCITY,
     POSITION,
@@ -90,7 +98,10 @@ def derivative(
     wind_d: float,
     dx: np.ndarray,
 ) -> None:
-    """Time derivative ``dx`` of the packed state ``x`` of a drone with record ``params``."""
+    """Time derivative ``dx`` of the packed state ``x`` of a drone with record ``params``.
+
+    The effects of :mod:`~aeroswarm.vehicles.quadcopter.aero` switched on in
+    ``params.aero`` add their terms (rotor drag, ground effect, downwash)."""
     k_thrust = params.thrust_coefficient
     k_torque = params.torque_coefficient
     rotor_rate = params.rotor_rate
@@ -116,6 +127,17 @@ def derivative(
     air_n = x[VELOCITY] - wind_n
     air_e = x[VELOCITY + 1] - wind_e
     air_d = x[VELOCITY + 2] - wind_d
+    aero = params.aero
+    if aero != 0:  # the downwash in the air, the ground under the rotors
+        if aero & DOWNWASH != 0:
+            air_n -= params.downwash_ned[0]
+            air_e -= params.downwash_ned[1]
+            air_d -= params.downwash_ned[2]
+        if aero & GROUND_EFFECT != 0:
+            more_thrust, more_roll, more_pitch = ground_effect_terms(x, params)
+            thrust += more_thrust
+            roll_torque += more_roll
+            pitch_torque += more_pitch
     drag = (
         0.5
         * air_density
@@ -129,6 +151,11 @@ def derivative(
     dx[VELOCITY] = (-thrust * r02 - drag * air_n) * inverse_mass
     dx[VELOCITY + 1] = (-thrust * r12 - drag * air_e) * inverse_mass
     dx[VELOCITY + 2] = (-thrust * r22 - drag * air_d) * inverse_mass + gravity
+    if aero & ROTOR_DRAG != 0:
+        f_n, f_e, f_d = rotor_drag_force(x, params, air_n, air_e, air_d)
+        dx[VELOCITY] += f_n * inverse_mass
+        dx[VELOCITY + 1] += f_e * inverse_mass
+        dx[VELOCITY + 2] += f_d * inverse_mass
 
     p, q, r = x[ANGULAR_VELOCITY], x[ANGULAR_VELOCITY + 1], x[ANGULAR_VELOCITY + 2]
     (
@@ -150,6 +177,45 @@ def derivative(
         pitch_torque + p * rotor_momentum,
         yaw_torque,
         params.inertia_gammas,
+    )
+
+
+@kernel(inline="always")
+def ground_effect_terms(x: np.ndarray, params) -> tuple[float, float, float]:
+    """Extra thrust [N], roll and pitch torque [N m] of the rotors in ground effect: each
+    rotor's thrust times (T/T∞ − 1) at its hub height (:mod:`~aeroswarm.vehicles.
+    quadcopter.aero`)."""
+    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
+    _, _, _, _, _, _, r20, r21, _ = rotation_matrix(qw, qx, qy, qz)
+    thrust = roll = pitch = 0.0
+    for j in range(4):
+        speed = x[ROTOR_SPEED + j]
+        hub_down = x[POSITION + 2] + r20 * params.rotor_x[j] + r21 * params.rotor_y[j]
+        ratio = ground_effect_ratio(-hub_down, params.rotor_radius)
+        extra = params.thrust_coefficient * speed * speed * (ratio - 1.0)
+        thrust += extra
+        roll -= params.rotor_y[j] * extra
+        pitch += params.rotor_x[j] * extra
+    return thrust, roll, pitch
+
+
+@kernel(inline="always")
+def rotor_drag_force(
+    x: np.ndarray, params, air_n: float, air_e: float, air_d: float
+) -> tuple[float, float, float]:
+    """Rotor drag [N] in NED: f_b = −(Σ Ωᵢ) diag(k_d, k_d, k_z) Rᵀ v_a, rotated back."""
+    qw, qx, qy, qz = x[QUATERNION], x[QUATERNION + 1], x[QUATERNION + 2], x[QUATERNION + 3]
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rotation_matrix(qw, qx, qy, qz)
+    speed_sum = x[ROTOR_SPEED] + x[ROTOR_SPEED + 1] + x[ROTOR_SPEED + 2] + x[ROTOR_SPEED + 3]
+    in_plane = speed_sum * params.rotor_drag[0]
+    axial = speed_sum * params.rotor_drag[1]
+    f_x = -in_plane * (r00 * air_n + r10 * air_e + r20 * air_d)
+    f_y = -in_plane * (r01 * air_n + r11 * air_e + r21 * air_d)
+    f_z = -axial * (r02 * air_n + r12 * air_e + r22 * air_d)
+    return (
+        r00 * f_x + r01 * f_y + r02 * f_z,
+        r10 * f_x + r11 * f_y + r12 * f_z,
+        r20 * f_x + r21 * f_y + r22 * f_z,
     )
 
 
