@@ -10,6 +10,8 @@ envs = pytest.importorskip("aeroswarm.envs")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
+import aeroswarm.errors as envs_errors  # noqa: E402
+
 
 @pytest.mark.parametrize("env_id", sorted(envs.VECTOR_ENVS))
 def test_check_env_passes(env_id):
@@ -116,3 +118,18 @@ def test_record_path_writes_a_run_folder_that_replay_opens(tmp_path):
     recording = load_run(tmp_path / "episode")
     positions = next(iter(recording.groups.values()))["position_ned"]
     assert positions.shape == (51, 16, 3) and recording.time[-1] == pytest.approx(1.0)
+
+
+def test_aero_effects_change_the_flight_and_the_refused_ones_say_why():
+    """Rotor drag changes a flight under random actions; off, the flight is the default's
+    bit for bit; downwash and battery sag have no place in a one-drone env."""
+    default = _rollout(2)
+    off = _rollout(2, aero={"rotor_drag": False})
+    drag = _rollout(2, aero={"rotor_drag": True, "ground_effect": True})
+    assert np.array_equal(default, off)
+    assert not np.array_equal(default, drag)
+    assert np.all(np.isfinite(drag))
+    for refused in ("all", {"downwash": True}, {"battery_sag": True}):
+        with pytest.raises(envs_errors.ConfigError, match="cannot act in an env"):
+            gym.make_vec("aeroswarm/Hover-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                         aero=refused)  # fmt: skip

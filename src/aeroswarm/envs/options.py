@@ -19,6 +19,7 @@ from aeroswarm.control.quadcopter.body_rate import (
 from aeroswarm.errors import ConfigError
 from aeroswarm.vehicles import VEHICLES
 from aeroswarm.vehicles.kinds import GroupSetup
+from aeroswarm.vehicles.quadcopter.aero import AeroConfig
 from aeroswarm.vehicles.quadcopter.group import QuadcopterGroup
 from aeroswarm.vehicles.quadcopter.parameters import update_derived_physics
 from aeroswarm.world.wind import WindConfig
@@ -66,6 +67,21 @@ def wind_config(value: Mapping[str, Any] | WindConfig | None) -> WindConfig | No
     if value is None or isinstance(value, WindConfig):
         return value
     return WindConfig.model_validate(dict(value))
+
+
+def aero_config(value: Mapping[str, Any] | str | bool | AeroConfig | None) -> AeroConfig:
+    """The ``aero`` keyword (the scenarios' ``aero`` keys, ``"all"`` or None) validated.
+
+    Each env is a world of one drone, so there is no downwash between envs, and the
+    envs fly no battery, so no battery sag: those two are refused."""
+    aero = value if isinstance(value, AeroConfig) else AeroConfig.model_validate(value)
+    if aero.downwash or aero.battery_sag:
+        on = [name for name in ("downwash", "battery_sag") if getattr(aero, name)]
+        raise ConfigError(
+            f"aero: {' and '.join(on)} cannot act in an env (each env is one drone without "
+            "a battery); the envs take rotor_drag and ground_effect"
+        )
+    return aero
 
 
 def quadcopter_group(

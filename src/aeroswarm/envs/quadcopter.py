@@ -25,6 +25,7 @@ from aeroswarm.core.records import records_of
 from aeroswarm.core.status import Status
 from aeroswarm.envs.kernels import evaluate, evaluation_buffers
 from aeroswarm.envs.options import (
+    aero_config,
     observation_options,
     quadcopter_group,
     random_wind,
@@ -55,7 +56,9 @@ class QuadcopterVectorEnv(VectorEnv):
     ``start_radius``: the start's offset range [m] per axis; ``bound``: an env whose
     drone gets farther than this [m] from its origin terminates; ``record_path``: a
     folder to record the first 16 envs' episodes to (``aeroswarm replay`` opens it;
-    :class:`~aeroswarm.envs.recording.EpisodeRecorder`), written when the env is closed.
+    :class:`~aeroswarm.envs.recording.EpisodeRecorder`), written when the env is closed;
+    ``aero``: the aerodynamic effects (``{"rotor_drag": True, "ground_effect": True}``;
+    downwash and battery sag have no place in a one-drone env).
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -83,6 +86,7 @@ class QuadcopterVectorEnv(VectorEnv):
         bound: float | None = None,
         record_path: str | None = None,
         render_mode: str | None = None,
+        aero: Any = None,
     ) -> None:
         if num_envs < 1:
             raise ValueError(f"num_envs: must be ≥ 1 (got {num_envs})")
@@ -98,6 +102,7 @@ class QuadcopterVectorEnv(VectorEnv):
         self.observe = observation_options(observation)
         self.ranges = randomization(domain_randomization)
         self.wind_config = wind_config(wind)
+        self.group.use_aero(aero_config(aero))
         self._nominal = self.group.physics[0].copy()
         self._nominal_hover = float(self.group.hover_rotor_command()[0])
         self._hover_thrust = float(self._nominal["mass"]) * GRAVITY
