@@ -60,10 +60,13 @@ def machine() -> str:
 
 
 def peers_once(runs: int) -> list[dict]:
-    """``benchmarks/peers.py --json`` in a new process."""
+    """``benchmarks/peers.py --json`` in a new process. Its JSON is the output's last
+    lines from a line ``[`` on: crazyflow's MuJoCo prints warnings to the same stdout."""
     script = Path(__file__).with_name("peers.py")
     command = [sys.executable, str(script), "--json", "--rounds", str(runs)]
-    return json.loads(subprocess.run(command, check=True, capture_output=True, text=True).stdout)
+    lines = subprocess.run(command, check=True, capture_output=True, text=True).stdout.splitlines()
+    first = max(i for i, line in enumerate(lines) if line == "[")
+    return json.loads("\n".join(lines[first:]))
 
 
 def _number(value: float | None, form: str) -> str:
