@@ -173,13 +173,14 @@ def plot(recording: Recording, config: ScenarioConfig, folder: Path) -> list[Pat
         z = -fields["position_ned"][late, :, 2].mean(axis=0) / p[0]
         hover = math.sqrt(config.quadcopter.mass * config.environment.gravity / (4.0 * p[1]))
         ratio = fields["rotor_speed"][late].mean(axis=(0, 2)) / hover
-        grid = np.linspace(0.5, max(z.max(), 8.0), 200)
+        grid = np.geomspace(0.5, max(z.max(), 8.0), 200)  # even on the log axis
         axes[0].plot(grid, np.sqrt(1.0 - (1.0 / (4.0 * grid)) ** 2), label="model")
         axes[0].plot(z, ratio, "o", label="flown")
         axes[0].set(xscale="log", xlabel="height z/R", ylabel="Ω / Ω_hover (out of ground effect)")
         axes[0].legend()
-        axes[1].plot(time, fields["rotor_speed"].mean(axis=2) / hover)
-        axes[1].set(xlabel="time [s]", ylabel="Ω / Ω_hover", title="rotor speed, one line a height")
+        lines = axes[1].plot(time, fields["rotor_speed"].mean(axis=2) / hover)
+        axes[1].legend(lines, [f"z = {height:.2g} R" for height in z], fontsize="small")
+        axes[1].set(xlabel="time [s]", ylabel="Ω / Ω_hover", title="rotor speed at each height")
         path = folder / "ground_effect.png"
     figure.savefig(path, dpi=100)
     plt.close(figure)
