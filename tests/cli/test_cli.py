@@ -172,7 +172,7 @@ def test_list_and_show(tmp_path):
     assert listing.returncode == 0 and listing.stdout.startswith("controller")
     shown = aeroswarm("show", "controller", "--set", "preset=crazyflie", cwd=tmp_path)
     assert shown.returncode == 0
-    assert "mass: 0.025  # [kg]" in shown.stdout
+    assert "mass: 0.027  # [kg]" in shown.stdout  # Förster 2015
     assert "tilt_max_deg: 30.0  # [deg]" in shown.stdout
 
 
