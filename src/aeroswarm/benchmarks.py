@@ -77,13 +77,20 @@ def _time_controller_run(seconds: float) -> BenchResult:
     return BenchResult("controller scenario, recorded", 1, steps / wall, seconds / wall, wall)
 
 
-# A child that runs the command line and reports its own peak memory (kB) on stderr.
+# A child that runs the command line and reports its own peak memory (kB) on stderr: the
+# VmHWM of /proc/self/status (ru_maxrss would also count the parent's size at the fork,
+# which Linux carries across exec: every child of a 1.3 GB bench reported 1.3 GB).
 _CHILD = """import resource, sys
 from aeroswarm.cli import main
 try:
     main(sys.argv[1:])
 finally:
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+    try:
+        with open("/proc/self/status") as status:
+            peak = next(line.split()[1] for line in status if line.startswith("VmHWM:"))
+    except (OSError, StopIteration):
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(peak, file=sys.stderr)
 """
 
 
